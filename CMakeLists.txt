@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.16)
+project(berm_sim VERSION 0.1.0 LANGUAGES CXX)
+
+# Layers, each a target that may use only the ones before it:
+#   berm_sim_core   (Eigen + OpenMP only; builds without ROS)
+#   berm_sim_assets, berm_sim_study, berm_sim_render, berm_sim_ros, programs
+# The core builds and tests with plain CMake; catkin is used when present.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
+
+option(BERM_SIM_CORE_ONLY "Build only the physics core (no catkin, no ROS)" OFF)
+option(BERM_SIM_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
+if(BERM_SIM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+if(NOT BERM_SIM_CORE_ONLY)
+  find_package(catkin QUIET)
+endif()
+if(catkin_FOUND)
+  catkin_package(INCLUDE_DIRS include LIBRARIES berm_sim_core)
+endif()
+
+# ---------------------------------------------------------------- core ----
+file(GLOB BERM_SIM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+add_library(berm_sim_core ${BERM_SIM_CORE_SOURCES})
+target_include_directories(berm_sim_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(berm_sim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(berm_sim_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+set_target_properties(berm_sim_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ----------------------------------------------------------- programs ----
+add_executable(berm_sim_core_demo src/programs/core_demo.cpp)
+target_link_libraries(berm_sim_core_demo PRIVATE berm_sim_core)
+
+# -------------------------------------------------------------- bench ----
+file(GLOB BERM_SIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+foreach(src ${BERM_SIM_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE berm_sim_core)
+endforeach()
+
+# -------------------------------------------------------------- tests ----
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB BERM_SIM_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_*.cpp)
+  add_executable(test_core ${BERM_SIM_CORE_TESTS})
+  target_link_libraries(test_core PRIVATE berm_sim_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_core PRIVATE
+    BERM_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endif()

@@ -1,0 +1,176 @@
+// The constraint problem of one step and the solvers that work on it.
+//
+// Entities: particles first (entity i = particle i), then rigid bodies
+// (entity np + b). Every row's Jacobian acts on the entities' linear and
+// angular velocities. Solvers share one interface so that PGS, the hybrid
+// direct + PGS solver and later parallel or GPU variants can be swapped and
+// benchmarked on the same scenes (cf. solver2d's one-solver-per-file layout).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "berm_sim/core/math.h"
+
+namespace berm_sim {
+
+/// Velocities and inverse masses of all entities, (n x 1) each.
+struct SolverBodies {
+  std::uint32_t num_particles = 0;
+  std::vector<Vec3> v;          // linear velocity [m/s]
+  std::vector<Vec3> w;          // angular velocity [rad/s]
+  std::vector<double> inv_mass; // [1/kg]; 0 = not moved by impulses
+  std::vector<double> inv_inertia;  // particles: scalar [1/(kg m^2)]
+  std::vector<Mat3> inv_inertia_body;  // (nb) bodies: world tensor
+  std::vector<std::uint8_t> movable;   // 1 if impulses change the entity
+
+  std::size_t size() const { return v.size(); }
+  bool isParticle(std::uint32_t e) const { return e < num_particles; }
+  /// Inverse inertia times a vector, for either kind of entity.
+  Vec3 invInertiaTimes(std::uint32_t e, const Vec3& x) const {
+    return isParticle(e) ? Vec3(inv_inertia[e] * x) : Vec3(inv_inertia_body[e - num_particles] * x);
+  }
+};
+
+/// Contact of particle a with particle b, or with a static or kinematic body
+/// (then b's velocity is the constant ub/wb and b is not moved). Rows:
+/// 0 normal, 1-2 friction, 3-4 rolling, 5 twisting. Normal n points from b
+/// to a; the contact point is at x_a - ra n.
+struct SphereContact {
+  std::uint32_t a = 0, b = 0;
+  std::uint8_t b_particle = 0;
+  std::uint8_t impacting = 0;
+  std::uint16_t color = 0;
+  Vec3 n, t1, t2;
+  double ra = 0.0, rb = 0.0;     // centre-to-contact distances [m]
+  Vec3 ub = Vec3::Zero();        // non-particle b: velocity at the contact point
+  Vec3 wb = Vec3::Zero();        // non-particle b: angular velocity
+  double rhs_n = 0.0;            // SPOOK right-hand side of the normal row [m/s]
+  double sigma_n = 0.0;          // SPOOK regularisation of the normal row
+  double upsilon = 0.0;          // SPOOK Upsilon of the normal row
+  double inv_dn = 0.0, inv_dt = 0.0, inv_dr = 0.0;  // 1 / (diag + Sigma)
+  double sigma_t = 0.0, sigma_r = 0.0;
+  double mu = 0.0;               // surface friction
+  double rolling_bound = 0.0;    // mu_r * r_eff [m]
+  double restitution = 0.0;
+  double depth = 0.0;            // penetration at generation [m]
+  double lambda[6] = {0, 0, 0, 0, 0, 0};  // impulses [N s], [N m s]
+  std::uint64_t key = 0;         // identity for warm starting
+};
+
+/// Contact involving at least one rigid body with a full inertia tensor.
+struct BodyContact {
+  std::uint32_t a = 0, b = 0;
+  std::uint8_t impacting = 0;
+  Vec3 n, t1, t2;
+  Vec3 ra, rb;                   // lever arms from the centres of mass [m]
+  Vec3 ang_a[6], ang_b[6];       // angular Jacobian of each row on a (+) and b (-)
+  Vec3 resp_a[6], resp_b[6];     // M^-1 angular response: invI * ang
+  double inv_mass_a = 0.0, inv_mass_b = 0.0;
+  double rhs_n = 0.0, upsilon = 0.0;
+  double inv_d[6] = {0, 0, 0, 0, 0, 0};
+  double sigma[6] = {0, 0, 0, 0, 0, 0};
+  double mu = 0.0, rolling_bound = 0.0, restitution = 0.0, depth = 0.0;
+  double lambda[6] = {0, 0, 0, 0, 0, 0};
+  std::uint64_t key = 0;
+};
+
+/// One scalar row of a joint: J = [la aa | lb ab] on entities a and b.
+struct JointRow {
+  std::uint32_t a = 0, b = 0;
+  Vec3 la, aa, lb, ab;           // Jacobian blocks
+  Vec3 ma_l, ma_a, mb_l, mb_a;   // M^-1 J^T blocks
+  double rhs = 0.0, sigma = 0.0, inv_d = 0.0, upsilon = 0.0;
+  double lo = -1e300, hi = 1e300;  // impulse bounds [N s]
+  double lambda = 0.0;
+  std::uint32_t joint = 0;       // owning joint
+  std::uint8_t row_in_joint = 0;
+
+  double velocity(const SolverBodies& s) const {
+    return la.dot(s.v[a]) + aa.dot(s.w[a]) + lb.dot(s.v[b]) + ab.dot(s.w[b]);
+  }
+  void apply(SolverBodies& s, double dl) const {
+    s.v[a] += dl * ma_l;
+    s.w[a] += dl * ma_a;
+    s.v[b] += dl * mb_l;
+    s.w[b] += dl * mb_a;
+  }
+};
+
+/// Everything a solver works on for one step.
+struct SolverProblem {
+  SolverBodies* bodies = nullptr;
+  std::vector<JointRow>* joint_rows = nullptr;  // equality rows first
+  std::uint32_t num_equality_rows = 0;
+  std::vector<BodyContact>* body_contacts = nullptr;
+  std::vector<SphereContact>* sphere_contacts = nullptr;
+  /// Sphere contact indices grouped by colour: order[color_begin[k] ..
+  /// color_begin[k+1]) is colour k; order[serial_begin ..] runs serially.
+  /// An empty order means all sphere contacts run serially in index order.
+  std::vector<std::uint32_t> order;
+  std::vector<std::uint32_t> color_begin;
+  std::uint32_t serial_begin = 0;
+  bool impact_stage = false;               // Newton restitution targets, no friction reset
+};
+
+struct SolverSettings {
+  int max_iterations = 100;
+  /// Stop when the largest row velocity change of an iteration is below
+  /// this [m/s] (a max-norm, so the test is independent of thread count).
+  double tolerance = 1e-5;
+  int threads = 1;
+};
+
+/// Solver statistics of one solve (data, published and benchmarked).
+struct SolverStats {
+  int iterations = 0;
+  double residual = 0.0;          // last iteration's max row velocity change [m/s]
+  std::uint32_t sphere_contacts = 0;
+  std::uint32_t body_contacts = 0;
+  std::uint32_t joint_rows = 0;
+  std::uint32_t colors = 0;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  virtual const char* name() const = 0;
+  virtual SolverStats solve(SolverProblem& p, const SolverSettings& s) = 0;
+};
+
+/// Projected Gauss-Seidel over every row, joints included (the baseline).
+class PgsSolver final : public Solver {
+ public:
+  const char* name() const override { return "pgs"; }
+  SolverStats solve(SolverProblem& p, const SolverSettings& s) override;
+};
+
+/// Hybrid: the joints' equality rows as one block solved exactly by a
+/// factorisation in every Gauss-Seidel sweep, PGS for contacts and bounded
+/// joint rows (the split solve of Lindmark & Servin 2018 / AGX Dynamics).
+class HybridSolver final : public Solver {
+ public:
+  const char* name() const override { return "hybrid"; }
+  SolverStats solve(SolverProblem& p, const SolverSettings& s) override;
+
+ private:
+  // Reused between steps so a step of unchanged size allocates nothing.
+  Eigen::MatrixXd matrix_;
+  Eigen::LDLT<Eigen::MatrixXd> factor_;
+  Eigen::VectorXd residual_, delta_;
+};
+
+// Row kernels shared by the solvers (solver_pgs.cpp). Each returns the
+// magnitude of the row velocity change it made [m/s].
+double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact);
+double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact);
+double solveJointRow(JointRow& r, SolverBodies& s);
+/// Applies a contact's stored impulses to the velocities (warm start).
+void applySphereContactImpulse(const SphereContact& c, SolverBodies& s);
+void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
+/// One colour-parallel sweep over the sphere contacts; returns the max change.
+double sweepSphereContacts(SolverProblem& p, bool impact, int threads);
+
+}  // namespace berm_sim

@@ -1,0 +1,183 @@
+// The simulation world and its SPOOK time step.
+//
+// World::step() reads as the recipe of one step (model.md section 1):
+//   1. prepare      inverse inertias, solver velocities
+//   2. collide      particle grid, particle-shape, shape-shape contacts
+//   3. build rows   contact geometry and effective masses, joint Jacobians
+//   4. impact stage Newton restitution for impacting contacts, all other
+//                   constraints held at velocity level
+//   5. forces       gravity, applied forces, gyroscopic term -> v_free
+//   6. SPOOK rhs    -a g + Upsilon G v for every row, warm start
+//   7. solve        hybrid direct (joints) + PGS (contacts)
+//   8. integrate    positions and orientations
+//   9. store        impulses for the next warm start; blow-up check
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "berm_sim/core/body.h"
+#include "berm_sim/core/broadphase_grid.h"
+#include "berm_sim/core/joint.h"
+#include "berm_sim/core/material.h"
+#include "berm_sim/core/particles.h"
+#include "berm_sim/core/solver.h"
+
+namespace berm_sim {
+
+/// Thrown by World::step() when the state becomes non-finite or runs away.
+class NumericalBlowUp : public std::runtime_error {
+ public:
+  NumericalBlowUp(std::uint64_t step, const std::string& what)
+      : std::runtime_error("numerical blow-up at step " + std::to_string(step) + ": " + what),
+        step_(step) {}
+  std::uint64_t step() const { return step_; }
+
+ private:
+  std::uint64_t step_;
+};
+
+/// Per-step statistics (data for callers, the ROS node and benchmarks).
+struct StepStats {
+  std::uint64_t step = 0;
+  SolverStats solve;
+  SolverStats impact;
+  int impact_substages = 0;
+  std::uint32_t impacts = 0;
+  std::uint32_t warm_started = 0;
+  double max_penetration = 0.0;  // [m]
+  double kinetic_energy = 0.0;   // [J]
+  double wall_collide_s = 0.0, wall_solve_s = 0.0, wall_total_s = 0.0;
+};
+
+class World {
+ public:
+  struct Settings {
+    double h = 1e-3;                  // time step [s]
+    Vec3 gravity = Vec3(0, 0, -9.81); // [m/s^2]
+    int iterations = 100;             // max PGS sweeps of the main stage
+    double tolerance = 1e-5;          // PGS stop on max row velocity change [m/s]
+    int impact_iterations = 50;       // max sweeps per impact sub-stage
+    int impact_substages = 16;        // max sequential impact sub-stages
+    double impact_velocity = 0.05;    // incoming normal speed that makes an impact [m/s]
+    int contact_damping_steps = 2;    // default normal damping time tau = steps * h
+    int joint_damping_steps = 2;      // SPOOK stabilisation of ideal joints
+    double contact_margin = 0.0;      // absolute contact margin [m]; see margin_per_radius
+    double margin_per_radius = 0.05;  // plus this fraction of the smaller radius
+    double friction_regularization = 1e-8;  // Sigma of friction/rolling rows, relative to diag
+    double grid_cell = 0.0;           // particle grid cell [m]; 0 = automatic
+    int threads = 1;
+    bool warm_start = true;
+    std::string solver = "hybrid";    // "hybrid" or "pgs"
+    double max_speed = 1e3;           // speeds above this are a blow-up [m/s]
+    bool joints_disable_collision = true;  // bodies joined by a joint do not collide
+  };
+
+  World();
+  explicit World(const Settings& s);
+
+  Settings& settings() { return settings_; }
+  const Settings& settings() const { return settings_; }
+  MaterialTable& materials() { return materials_; }
+  const MaterialTable& materials() const { return materials_; }
+  Particles& particles() { return particles_; }
+  const Particles& particles() const { return particles_; }
+
+  /// Body 0 is the static world body (ground frame, joints to the world).
+  std::uint32_t addBody(const Body& b);
+  Body& body(std::uint32_t i) { return bodies_.at(i); }
+  const Body& body(std::uint32_t i) const { return bodies_.at(i); }
+  std::size_t numBodies() const { return bodies_.size(); }
+  std::uint32_t addShape(std::uint32_t body, const Shape& s);
+  const std::vector<Shape>& shapes() const { return shapes_; }
+  std::uint32_t addJoint(const Joint& j);
+  Joint& joint(std::uint32_t i) { return joints_.at(i); }
+  const std::vector<Joint>& joints() const { return joints_; }
+
+  /// Advances by one step h. Throws NumericalBlowUp on a non-finite or
+  /// runaway state (the state is then left as it was computed, for study).
+  void step();
+  double time() const { return time_; }
+  std::uint64_t stepCount() const { return step_count_; }
+  const StepStats& stats() const { return stats_; }
+
+  /// Contacts of the last step (after the solve; impulses in lambda).
+  const std::vector<SphereContact>& sphereContacts() const { return sphere_contacts_; }
+  const std::vector<BodyContact>& bodyContacts() const { return body_contacts_; }
+
+  double kineticEnergy() const;
+  /// FNV-1a hash of positions and velocities (determinism checks).
+  std::uint64_t stateHash() const;
+  /// Degrees of freedom left by the joints' equality rows (105 - 95 = 10 for
+  /// the truck), counted as the rank deficiency of the constraint Jacobian
+  /// over the dynamic bodies' 6 (shaft: 1) coordinates.
+  int multibodyDof() const;
+
+ private:
+  void prepareBodies();
+  void collide();
+  void collideParticlePairs();
+  void collideParticleShapes();
+  void collideBodyShapes();
+  void buildRows();
+  void impactStage();
+  void applyForces();
+  void spookRhs();
+  void warmStart();
+  void solveMain();
+  void integrate();
+  void storeImpulses();
+  void checkState();
+
+  void addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle, std::uint32_t b_shape,
+                        int sub, const ContactPoint& cp, std::uint16_t mat_b, double rb_eff);
+  void addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key, const ContactPoint& cp,
+                      const ContactMaterial& m, double rolling_radius, double eff_diameter);
+  double margin(double r) const { return settings_.contact_margin + settings_.margin_per_radius * r; }
+  std::uint32_t entityOfBody(std::uint32_t b) const { return static_cast<std::uint32_t>(particles_.size()) + b; }
+  Solver& solver();
+
+  Settings settings_;
+  MaterialTable materials_;
+  Particles particles_;
+  std::vector<Body> bodies_;
+  std::vector<Shape> shapes_;
+  std::vector<Joint> joints_;
+
+  double time_ = 0.0;
+  std::uint64_t step_count_ = 0;
+  StepStats stats_;
+  double ke_before_step_ = 0.0;
+
+  // Per-step scratch, reused so that steady stepping does not allocate.
+  ParticleGrid grid_;
+  SolverBodies sb_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+  std::vector<SphereContact> sphere_contacts_, sphere_scratch_;
+  std::vector<BodyContact> body_contacts_;
+  std::vector<JointRow> joint_rows_;
+  std::vector<JointRowSpec> row_specs_;
+  std::uint32_t num_pp_contacts_ = 0;  // sphere_contacts_[0, n) are particle pairs
+  std::vector<std::uint32_t> impact_index_;  // sphere contacts in the impact sub-stage
+  std::vector<std::uint32_t> impact_body_index_;
+  std::vector<BodyContact> impact_body_contacts_;
+  std::vector<JointRow> impact_rows_;
+  std::vector<std::uint32_t> query_;
+  std::vector<std::uint64_t> color_masks_;
+  std::vector<std::uint32_t> color_count_;
+  struct StoredImpulse {
+    std::uint64_t key;
+    double lambda[6];
+  };
+  std::vector<StoredImpulse> prev_pp_, prev_ps_, prev_body_;  // sorted by key
+  SolverProblem problem_;
+  PgsSolver pgs_;
+  HybridSolver hybrid_;
+  HybridSolver impact_hybrid_;
+};
+
+}  // namespace berm_sim

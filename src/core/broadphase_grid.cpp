@@ -1,0 +1,154 @@
+#include "berm_sim/core/broadphase_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace berm_sim {
+namespace {
+constexpr int kChunks = 64;  // fixed work split: results independent of threads
+}
+
+std::uint32_t ParticleGrid::bucketOf(std::int64_t ix, std::int64_t iy, std::int64_t iz) const {
+  const std::uint64_t h = static_cast<std::uint64_t>(ix) * 73856093ull ^
+                          static_cast<std::uint64_t>(iy) * 19349663ull ^
+                          static_cast<std::uint64_t>(iz) * 83492791ull;
+  return static_cast<std::uint32_t>((h ^ (h >> 29)) & mask_);
+}
+
+void ParticleGrid::cellRange(const Vec3& lo, const Vec3& hi, std::int64_t c0[3],
+                             std::int64_t c1[3]) const {
+  for (int k = 0; k < 3; ++k) {
+    c0[k] = static_cast<std::int64_t>(std::floor(lo[k] / cell_));
+    c1[k] = static_cast<std::int64_t>(std::floor(hi[k] / cell_));
+  }
+}
+
+void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& r, double margin,
+                         double cell_size, int threads) {
+  const std::size_t n = x.size();
+  lo_.resize(n);
+  hi_.resize(n);
+  double rsum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = r[i] + 0.5 * margin;
+    lo_[i] = x[i].array() - e;
+    hi_[i] = x[i].array() + e;
+    rsum += r[i];
+  }
+  cell_ = cell_size > 0.0 ? cell_size : (n ? 2.0 * rsum / n + margin : 1.0);
+
+  // Count entries per particle to size the table.
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t c0[3], c1[3];
+    cellRange(lo_[i], hi_[i], c0, c1);
+    total += (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
+  }
+  std::uint32_t nb = 1024;
+  while (nb < 2 * total) nb <<= 1;
+  mask_ = nb - 1;
+
+  // Counting sort of (bucket, particle) entries; particles enter in index
+  // order, so each bucket lists its particles ascending.
+  bucket_begin_.assign(nb + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t c0[3], c1[3];
+    cellRange(lo_[i], hi_[i], c0, c1);
+    for (auto ix = c0[0]; ix <= c1[0]; ++ix)
+      for (auto iy = c0[1]; iy <= c1[1]; ++iy)
+        for (auto iz = c0[2]; iz <= c1[2]; ++iz) ++bucket_begin_[bucketOf(ix, iy, iz) + 1];
+  }
+  std::partial_sum(bucket_begin_.begin(), bucket_begin_.end(), bucket_begin_.begin());
+  entry_particle_.resize(total);
+  scratch_count_.assign(bucket_begin_.begin(), bucket_begin_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int64_t c0[3], c1[3];
+    cellRange(lo_[i], hi_[i], c0, c1);
+    for (auto ix = c0[0]; ix <= c1[0]; ++ix)
+      for (auto iy = c0[1]; iy <= c1[1]; ++iy)
+        for (auto iz = c0[2]; iz <= c1[2]; ++iz)
+          entry_particle_[scratch_count_[bucketOf(ix, iy, iz)]++] = static_cast<std::uint32_t>(i);
+  }
+  (void)threads;
+}
+
+void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<double>& r,
+                             double margin,
+                             std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
+                             int threads) {
+  const std::uint32_t nb = mask_ + 1;
+  chunk_pairs_.resize(kChunks);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int chunk = 0; chunk < kChunks; ++chunk) {
+    auto& out = chunk_pairs_[chunk];
+    out.clear();
+    const std::uint32_t b0 = static_cast<std::uint32_t>(std::uint64_t(nb) * chunk / kChunks);
+    const std::uint32_t b1 = static_cast<std::uint32_t>(std::uint64_t(nb) * (chunk + 1) / kChunks);
+    for (std::uint32_t bucket = b0; bucket < b1; ++bucket) {
+      const std::uint32_t e0 = bucket_begin_[bucket], e1 = bucket_begin_[bucket + 1];
+      for (std::uint32_t p = e0; p < e1; ++p) {
+        const std::uint32_t i = entry_particle_[p];
+        if (p > e0 && entry_particle_[p - 1] == i) continue;  // same particle, colliding cells
+        for (std::uint32_t q = p + 1; q < e1; ++q) {
+          const std::uint32_t j = entry_particle_[q];
+          if (j == entry_particle_[q - 1]) continue;
+          const double reach = r[i] + r[j] + margin;
+          if ((x[i] - x[j]).squaredNorm() >= reach * reach) continue;
+          // Owner cell: lower corner of the boxes' intersection.
+          const Vec3 corner = lo_[i].cwiseMax(lo_[j]);
+          const std::uint32_t owner =
+              bucketOf(static_cast<std::int64_t>(std::floor(corner.x() / cell_)),
+                       static_cast<std::int64_t>(std::floor(corner.y() / cell_)),
+                       static_cast<std::int64_t>(std::floor(corner.z() / cell_)));
+          if (owner != bucket) continue;
+          out.emplace_back(i, j);
+        }
+      }
+    }
+  }
+  // Concatenate in chunk order, then counting-sort by i and sort each i's
+  // short list by j.
+  std::size_t total = 0;
+  for (auto& c : chunk_pairs_) total += c.size();
+  const std::size_t n = x.size();
+  scratch_count_.assign(n + 1, 0);
+  for (auto& c : chunk_pairs_)
+    for (auto& pr : c) ++scratch_count_[pr.first + 1];
+  std::partial_sum(scratch_count_.begin(), scratch_count_.end(), scratch_count_.begin());
+  pairs.resize(total);
+  std::vector<std::uint32_t>& fill = scratch_count_;
+  scratch_pairs_.resize(0);
+  {
+    std::vector<std::uint32_t> pos(fill.begin(), fill.end() - 1);
+    for (auto& c : chunk_pairs_)
+      for (auto& pr : c) pairs[pos[pr.first]++] = pr;
+  }
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    std::sort(pairs.begin() + fill[i], pairs.begin() + fill[i + 1]);
+  }
+}
+
+void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  std::int64_t c0[3], c1[3];
+  cellRange(box.lo, box.hi, c0, c1);
+  const std::int64_t cells = (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
+  if (cells > static_cast<std::int64_t>(mask_) + 1) {
+    // Box larger than the table: every bucket is hit anyway.
+    for (std::uint32_t b = 0; b <= mask_; ++b)
+      for (std::uint32_t p = bucket_begin_[b]; p < bucket_begin_[b + 1]; ++p) out.push_back(entry_particle_[p]);
+  } else {
+    for (auto ix = c0[0]; ix <= c1[0]; ++ix)
+      for (auto iy = c0[1]; iy <= c1[1]; ++iy)
+        for (auto iz = c0[2]; iz <= c1[2]; ++iz) {
+          const std::uint32_t b = bucketOf(ix, iy, iz);
+          for (std::uint32_t p = bucket_begin_[b]; p < bucket_begin_[b + 1]; ++p) out.push_back(entry_particle_[p]);
+        }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+}  // namespace berm_sim

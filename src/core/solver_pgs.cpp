@@ -1,0 +1,258 @@
+// Projected Gauss-Seidel row kernels and the plain PGS solver.
+//
+// Each contact is updated as one unit: normal row, then the two friction rows
+// projected onto the Coulomb disc |lambda_t| <= mu lambda_n (an isotropic
+// cone, no per-axis box, so sliding does not curve), then the two rolling
+// rows projected onto the disc |lambda_r| <= mu_r r lambda_n and the twisting
+// row clamped to the same bound. The off-diagonal couplings between rows of
+// one contact are resolved by the iterations. The velocity-based form
+// follows Servin et al. 2014 (IJNME 97) for NDEM.
+#include <algorithm>
+#include <cmath>
+
+#include "berm_sim/core/solver.h"
+
+namespace berm_sim {
+namespace {
+
+/// Scales (x, y) onto the disc of radius r if it lies outside.
+inline void projectDisc(double& x, double& y, double r) {
+  const double n2 = x * x + y * y;
+  if (n2 > r * r) {
+    const double s = n2 > 0.0 ? r / std::sqrt(n2) : 0.0;
+    x *= s;
+    y *= s;
+  }
+}
+
+}  // namespace
+
+double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
+  Vec3 va = s.v[c.a];
+  Vec3 wa = s.w[c.a];
+  const double ima = s.inv_mass[c.a];
+  const double iia = s.inv_inertia[c.a];
+  Vec3 vb, wb;
+  double imb = 0.0, iib = 0.0;
+  if (c.b_particle) {
+    vb = s.v[c.b];
+    wb = s.w[c.b];
+    imb = s.inv_mass[c.b];
+    iib = s.inv_inertia[c.b];
+  } else {
+    vb = c.ub;
+    wb = c.wb;
+  }
+  double change = 0.0;
+
+  // Normal row: (D + Sigma) dl = rhs - G v - Sigma lambda, lambda >= 0.
+  {
+    const double un = c.n.dot(va - vb);
+    const double sig = impact ? 0.0 : c.sigma_n;
+    const double old = c.lambda[0];
+    const double nl = std::max(0.0, old + (c.rhs_n - un - sig * old) * c.inv_dn);
+    const double dl = nl - old;
+    c.lambda[0] = nl;
+    va += (ima * dl) * c.n;
+    vb -= (imb * dl) * c.n;
+    change = std::abs(dl) / c.inv_dn;
+  }
+  const double ln = c.lambda[0];
+
+  // Friction rows. u_t1 = t1.(va - vb) - ra wa.t2 - rb wb.t2,
+  //                u_t2 = t2.(va - vb) + ra wa.t1 + rb wb.t1.
+  {
+    const Vec3 dv = va - vb;
+    const double ut1 = c.t1.dot(dv) - c.ra * wa.dot(c.t2) - c.rb * wb.dot(c.t2);
+    const double ut2 = c.t2.dot(dv) + c.ra * wa.dot(c.t1) + c.rb * wb.dot(c.t1);
+    const double o1 = c.lambda[1], o2 = c.lambda[2];
+    double l1 = o1 - (ut1 + c.sigma_t * o1) * c.inv_dt;
+    double l2 = o2 - (ut2 + c.sigma_t * o2) * c.inv_dt;
+    projectDisc(l1, l2, c.mu * ln);
+    const double d1 = l1 - o1, d2 = l2 - o2;
+    c.lambda[1] = l1;
+    c.lambda[2] = l2;
+    const Vec3 p = d1 * c.t1 + d2 * c.t2;
+    // Angular Jacobians: a: -ra t2 (row 1), +ra t1 (row 2); b: -rb t2, +rb t1.
+    const Vec3 ang = d2 * c.t1 - d1 * c.t2;
+    va += ima * p;
+    wa += (iia * c.ra) * ang;
+    vb -= imb * p;
+    wb += (iib * c.rb) * ang;
+    change = std::max(change, std::max(std::abs(d1), std::abs(d2)) / c.inv_dt);
+  }
+
+  // Rolling and twisting rows on the relative angular velocity.
+  if (c.rolling_bound > 0.0) {
+    const Vec3 dw = wa - wb;
+    const double o3 = c.lambda[3], o4 = c.lambda[4], o5 = c.lambda[5];
+    double l3 = o3 - (c.t1.dot(dw) + c.sigma_r * o3) * c.inv_dr;
+    double l4 = o4 - (c.t2.dot(dw) + c.sigma_r * o4) * c.inv_dr;
+    double l5 = o5 - (c.n.dot(dw) + c.sigma_r * o5) * c.inv_dr;
+    const double bound = c.rolling_bound * ln;
+    projectDisc(l3, l4, bound);
+    l5 = std::clamp(l5, -bound, bound);
+    const Vec3 m = (l3 - o3) * c.t1 + (l4 - o4) * c.t2 + (l5 - o5) * c.n;
+    c.lambda[3] = l3;
+    c.lambda[4] = l4;
+    c.lambda[5] = l5;
+    wa += iia * m;
+    wb -= iib * m;
+    change = std::max(change, m.lpNorm<Eigen::Infinity>() / c.inv_dr);
+  }
+
+  if (ima > 0.0 || iia > 0.0) {
+    s.v[c.a] = va;
+    s.w[c.a] = wa;
+  }
+  if (c.b_particle && (imb > 0.0 || iib > 0.0)) {
+    s.v[c.b] = vb;
+    s.w[c.b] = wb;
+  }
+  return change;
+}
+
+void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
+  const Vec3 p = c.lambda[0] * c.n + c.lambda[1] * c.t1 + c.lambda[2] * c.t2;
+  const Vec3 ang = c.lambda[2] * c.t1 - c.lambda[1] * c.t2;
+  const Vec3 m = c.lambda[3] * c.t1 + c.lambda[4] * c.t2 + c.lambda[5] * c.n;
+  s.v[c.a] += s.inv_mass[c.a] * p;
+  s.w[c.a] += s.inv_inertia[c.a] * (c.ra * ang + m);
+  if (c.b_particle) {
+    s.v[c.b] -= s.inv_mass[c.b] * p;
+    s.w[c.b] += s.inv_inertia[c.b] * (c.rb * ang - m);
+  }
+}
+
+double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact) {
+  Vec3& va = s.v[c.a];
+  Vec3& wa = s.w[c.a];
+  Vec3& vb = s.v[c.b];
+  Vec3& wb = s.w[c.b];
+  const Vec3 lin[3] = {c.n, c.t1, c.t2};
+  double change = 0.0;
+
+  auto rowVelocity = [&](int k) {
+    double u = c.ang_a[k].dot(wa) - c.ang_b[k].dot(wb);
+    if (k < 3) u += lin[k].dot(va - vb);
+    return u;
+  };
+  auto apply = [&](int k, double dl) {
+    if (k < 3) {
+      va += (c.inv_mass_a * dl) * lin[k];
+      vb -= (c.inv_mass_b * dl) * lin[k];
+    }
+    wa += dl * c.resp_a[k];
+    wb -= dl * c.resp_b[k];
+  };
+
+  {
+    const double sig = impact ? 0.0 : c.sigma[0];
+    const double old = c.lambda[0];
+    const double nl = std::max(0.0, old + (c.rhs_n - rowVelocity(0) - sig * old) * c.inv_d[0]);
+    apply(0, nl - old);
+    change = std::abs(nl - old) / c.inv_d[0];
+    c.lambda[0] = nl;
+  }
+  const double ln = c.lambda[0];
+  {
+    const double o1 = c.lambda[1], o2 = c.lambda[2];
+    double l1 = o1 - (rowVelocity(1) + c.sigma[1] * o1) * c.inv_d[1];
+    double l2 = o2 - (rowVelocity(2) + c.sigma[2] * o2) * c.inv_d[2];
+    projectDisc(l1, l2, c.mu * ln);
+    apply(1, l1 - o1);
+    apply(2, l2 - o2);
+    change = std::max({change, std::abs(l1 - o1) / c.inv_d[1], std::abs(l2 - o2) / c.inv_d[2]});
+    c.lambda[1] = l1;
+    c.lambda[2] = l2;
+  }
+  if (c.rolling_bound > 0.0) {
+    const double bound = c.rolling_bound * ln;
+    const double o3 = c.lambda[3], o4 = c.lambda[4], o5 = c.lambda[5];
+    double l3 = o3 - (rowVelocity(3) + c.sigma[3] * o3) * c.inv_d[3];
+    double l4 = o4 - (rowVelocity(4) + c.sigma[4] * o4) * c.inv_d[4];
+    projectDisc(l3, l4, bound);
+    apply(3, l3 - o3);
+    apply(4, l4 - o4);
+    double l5 = std::clamp(o5 - (rowVelocity(5) + c.sigma[5] * o5) * c.inv_d[5], -bound, bound);
+    apply(5, l5 - o5);
+    change = std::max({change, std::abs(l3 - o3) / c.inv_d[3], std::abs(l4 - o4) / c.inv_d[4],
+                       std::abs(l5 - o5) / c.inv_d[5]});
+    c.lambda[3] = l3;
+    c.lambda[4] = l4;
+    c.lambda[5] = l5;
+  }
+  return change;
+}
+
+void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s) {
+  const Vec3 lin[3] = {c.n, c.t1, c.t2};
+  for (int k = 0; k < 6; ++k) {
+    const double l = c.lambda[k];
+    if (l == 0.0) continue;
+    if (k < 3) {
+      s.v[c.a] += (c.inv_mass_a * l) * lin[k];
+      s.v[c.b] -= (c.inv_mass_b * l) * lin[k];
+    }
+    s.w[c.a] += l * c.resp_a[k];
+    s.w[c.b] -= l * c.resp_b[k];
+  }
+}
+
+double solveJointRow(JointRow& r, SolverBodies& s) {
+  const double old = r.lambda;
+  const double nl =
+      std::clamp(old + (r.rhs - r.velocity(s) - r.sigma * old) * r.inv_d, r.lo, r.hi);
+  r.apply(s, nl - old);
+  r.lambda = nl;
+  return std::abs(nl - old) / r.inv_d;
+}
+
+double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
+  auto& cs = *p.sphere_contacts;
+  SolverBodies& s = *p.bodies;
+  double change = 0.0;
+  if (p.order.empty()) {
+    for (auto& c : cs) change = std::max(change, solveSphereContact(c, s, impact));
+    return change;
+  }
+  const std::uint32_t* order = p.order.data();
+  const std::size_t ncolors = p.color_begin.empty() ? 0 : p.color_begin.size() - 1;
+  // Contacts of one colour share no movable particle, so their updates are
+  // independent: the result is the same for any thread count.
+  for (std::size_t k = 0; k < ncolors; ++k) {
+    const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
+    double color_change = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : color_change) if (end - begin > 512 && threads > 1)
+    for (std::int64_t i = begin; i < end; ++i) {
+      color_change = std::max(color_change, solveSphereContact(cs[order[i]], s, impact));
+    }
+    change = std::max(change, color_change);
+  }
+  for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {
+    change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+  }
+  return change;
+}
+
+SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
+  SolverStats st;
+  auto& rows = *p.joint_rows;
+  auto& bcs = *p.body_contacts;
+  st.joint_rows = static_cast<std::uint32_t>(rows.size());
+  st.body_contacts = static_cast<std::uint32_t>(bcs.size());
+  st.sphere_contacts = static_cast<std::uint32_t>(p.sphere_contacts->size());
+  st.colors = p.color_begin.empty() ? 0 : static_cast<std::uint32_t>(p.color_begin.size() - 1);
+  for (int it = 0; it < set.max_iterations; ++it) {
+    double change = 0.0;
+    for (auto& r : rows) change = std::max(change, solveJointRow(r, *p.bodies));
+    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, *p.bodies, p.impact_stage));
+    change = std::max(change, sweepSphereContacts(p, p.impact_stage, set.threads));
+    st.iterations = it + 1;
+    st.residual = change;
+    if (change < set.tolerance) break;
+  }
+  return st;
+}
+
+}  // namespace berm_sim

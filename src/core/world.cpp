@@ -1,0 +1,918 @@
+#include "berm_sim/core/world.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "berm_sim/core/spook.h"
+#include "berm_sim/core/trimesh.h"
+
+namespace berm_sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+/// World-space bounding box of a shape placed at `pose`.
+Aabb shapeBounds(const Shape& s, const Pose& pose) {
+  Aabb box;
+  const Mat3 r = pose.rot.toRotationMatrix();
+  switch (s.type) {
+    case ShapeType::Sphere:
+      box.lo = pose.pos.array() - s.radius;
+      box.hi = pose.pos.array() + s.radius;
+      break;
+    case ShapeType::Box: {
+      const Vec3 e = r.cwiseAbs() * s.half_extents;
+      box.lo = pose.pos - e;
+      box.hi = pose.pos + e;
+      break;
+    }
+    case ShapeType::Cylinder: {
+      const Vec3 a = r.col(2);
+      Vec3 e;
+      for (int k = 0; k < 3; ++k) {
+        e[k] = s.radius * std::sqrt(std::max(0.0, 1.0 - a[k] * a[k])) + s.half_height * std::abs(a[k]);
+      }
+      box.lo = pose.pos - e;
+      box.hi = pose.pos + e;
+      break;
+    }
+    case ShapeType::Mesh: {
+      const Aabb& lb = s.mesh->localBounds();
+      for (int c = 0; c < 8; ++c) {
+        const Vec3 corner((c & 1) ? lb.hi.x() : lb.lo.x(), (c & 2) ? lb.hi.y() : lb.lo.y(),
+                          (c & 4) ? lb.hi.z() : lb.lo.z());
+        box.grow(pose.apply(corner));
+      }
+      break;
+    }
+    case ShapeType::Plane:
+      box.lo = Vec3::Constant(-1e300);
+      box.hi = Vec3::Constant(1e300);
+      break;
+  }
+  return box;
+}
+
+PlaneGeom worldPlane(const Shape& s, const Pose& pose) {
+  PlaneGeom p;
+  p.normal = (pose.rot * s.plane.normal).normalized();
+  p.offset = s.plane.offset + p.normal.dot(pose.pos);
+  return p;
+}
+
+inline bool shapesInteract(const Shape& a, const Shape& b) {
+  return (a.group & b.mask) && (b.group & a.mask);
+}
+
+/// Looks up `key` in a key-sorted list, advancing `cursor` (keys are queried
+/// in ascending order).
+template <class List>
+const typename List::value_type* findStored(const List& list, std::size_t& cursor, std::uint64_t key) {
+  while (cursor < list.size() && list[cursor].key < key) ++cursor;
+  if (cursor < list.size() && list[cursor].key == key) return &list[cursor];
+  return nullptr;
+}
+
+/// Whether an approaching contact (normal velocity un < 0, penetration
+/// depth) is an impact this step: it is when the gap closes within the
+/// step, or when the SPOOK normal row would already act on it, which for
+/// gap g happens once g < tau |un| (from -a g + Upsilon un > un). Without the
+/// second condition the compliant row would brake the approach over a few
+/// steps, inelastically, before Newton's law is applied.
+bool reachesContact(double un, double depth, double upsilon, double h) {
+  const double d = 0.25 * (1.0 / upsilon - 1.0);  // tau / h
+  return -depth < (d + 1.0) * h * -un;
+}
+
+}  // namespace
+
+World::World() : World(Settings{}) {}
+
+World::World(const Settings& s) : settings_(s) {
+  Body ground;
+  ground.name = "world";
+  ground.motion = MotionType::Static;
+  ground.mass = 0.0;
+  bodies_.push_back(ground);
+}
+
+std::uint32_t World::addBody(const Body& b) {
+  if (b.dynamic()) {
+    if (!(b.mass > 0.0) || !std::isfinite(b.mass)) {
+      throw std::invalid_argument("body '" + b.name + "': mass must be positive and finite");
+    }
+    const std::string why = checkInertia(b.inertia);
+    if (!why.empty()) throw std::invalid_argument("body '" + b.name + "': " + why);
+  }
+  bodies_.push_back(b);
+  bodies_.back().shapes.clear();
+  return static_cast<std::uint32_t>(bodies_.size() - 1);
+}
+
+std::uint32_t World::addShape(std::uint32_t body, const Shape& s) {
+  if (body >= bodies_.size()) throw std::out_of_range("addShape: no body " + std::to_string(body));
+  if (s.type == ShapeType::Mesh && !s.mesh) throw std::invalid_argument("addShape: mesh shape without mesh");
+  shapes_.push_back(s);
+  shapes_.back().body = body;
+  bodies_[body].shapes.push_back(static_cast<std::uint32_t>(shapes_.size() - 1));
+  return static_cast<std::uint32_t>(shapes_.size() - 1);
+}
+
+std::uint32_t World::addJoint(const Joint& j) {
+  if (j.body_a >= bodies_.size() || j.body_b >= bodies_.size() || j.body_a == j.body_b) {
+    throw std::invalid_argument("joint '" + j.name + "': invalid bodies");
+  }
+  joints_.push_back(j);
+  return static_cast<std::uint32_t>(joints_.size() - 1);
+}
+
+Solver& World::solver() {
+  if (settings_.solver == "hybrid") return hybrid_;
+  if (settings_.solver == "pgs") return pgs_;
+  throw std::invalid_argument("unknown solver '" + settings_.solver + "' (use hybrid or pgs)");
+}
+
+// ------------------------------------------------------------------ step ----
+
+void World::step() {
+  const auto t0 = Clock::now();
+  stats_ = StepStats{};
+  stats_.step = step_count_;
+  ke_before_step_ = kineticEnergy();
+  prepareBodies();
+  collide();
+  const auto t1 = Clock::now();
+  buildRows();
+  impactStage();
+  spookRhs();
+  applyForces();
+  warmStart();
+  solveMain();
+  const auto t2 = Clock::now();
+  integrate();
+  storeImpulses();
+  time_ += settings_.h;
+  ++step_count_;
+  checkState();
+  stats_.wall_collide_s = seconds(t0, t1);
+  stats_.wall_solve_s = seconds(t1, t2);
+  stats_.wall_total_s = seconds(t0, Clock::now());
+}
+
+void World::prepareBodies() {
+  const std::size_t np = particles_.size(), nb = bodies_.size();
+  sb_.num_particles = static_cast<std::uint32_t>(np);
+  sb_.v.resize(np + nb);
+  sb_.w.resize(np + nb);
+  sb_.inv_mass.resize(np + nb);
+  sb_.inv_inertia.resize(np + nb);
+  sb_.inv_inertia_body.resize(nb);
+  sb_.movable.resize(np + nb);
+  for (std::size_t i = 0; i < np; ++i) {
+    sb_.v[i] = particles_.v[i];
+    sb_.w[i] = particles_.w[i];
+    sb_.inv_mass[i] = particles_.inv_mass[i];
+    sb_.inv_inertia[i] = particles_.inv_inertia[i];
+    sb_.movable[i] = particles_.inv_mass[i] > 0.0;
+  }
+  for (std::size_t b = 0; b < nb; ++b) {
+    const Body& body = bodies_[b];
+    sb_.v[np + b] = body.v;
+    sb_.w[np + b] = body.w;
+    sb_.inv_mass[np + b] = body.invMass();
+    sb_.inv_inertia[np + b] = 0.0;
+    sb_.inv_inertia_body[b] = body.invInertiaWorld();
+    sb_.movable[np + b] = body.dynamic();
+  }
+}
+
+// --------------------------------------------------------------- collide ----
+
+void World::collide() {
+  sphere_contacts_.clear();
+  body_contacts_.clear();
+  collideParticlePairs();
+  num_pp_contacts_ = static_cast<std::uint32_t>(sphere_contacts_.size());
+  collideParticleShapes();
+  collideBodyShapes();
+}
+
+void World::collideParticlePairs() {
+  const std::size_t np = particles_.size();
+  if (np < 2) {
+    // The grid is still built: shape queries use it.
+    grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, settings_.threads);
+    return;
+  }
+  double rmax = 0.0;
+  for (double r : particles_.radius) rmax = std::max(rmax, r);
+  const double grid_margin = margin(rmax);
+  grid_.build(particles_.x, particles_.radius, grid_margin, settings_.grid_cell, settings_.threads);
+  grid_.findPairs(particles_.x, particles_.radius, grid_margin, pairs_, settings_.threads);
+  ContactPoint cp;
+  for (const auto& [i, j] : pairs_) {
+    if (!sb_.movable[i] && !sb_.movable[j]) continue;
+    const double ri = particles_.radius[i], rj = particles_.radius[j];
+    if (!collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj, margin(std::min(ri, rj)), &cp)) continue;
+    addSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj);
+  }
+}
+
+void World::collideParticleShapes() {
+  const std::size_t np = particles_.size();
+  if (np == 0) return;
+  double rmax = 0.0;
+  for (double r : particles_.radius) rmax = std::max(rmax, r);
+  ContactPoint cps[8];
+  const std::size_t first_body_contact = body_contacts_.size();
+  (void)first_body_contact;
+  for (std::uint32_t s = 0; s < shapes_.size(); ++s) {
+    const Shape& shape = shapes_[s];
+    if (!(shape.mask & 1u)) continue;  // particles are in group 1
+    const Body& body = bodies_[shape.body];
+    const Pose pose = body.pose * shape.local;
+    const std::uint32_t eb = entityOfBody(shape.body);
+    const bool b_dynamic = body.dynamic();
+
+    auto emit = [&](std::uint32_t i, int n, double rolling_radius, double eff_d) {
+      for (int k = 0; k < n; ++k) {
+        if (b_dynamic) {
+          const std::uint64_t key = (std::uint64_t(s) << 40) | (std::uint64_t(i) << 8) | std::uint64_t(k);
+          addBodyContact(i, eb, key, cps[k], materials_.pair(particles_.material[i], shape.material),
+                         rolling_radius, eff_d);
+        } else {
+          addSphereContact(i, eb, false, s, k, cps[k], shape.material, 0.0);
+        }
+      }
+    };
+
+    if (shape.type == ShapeType::Plane) {
+      const PlaneGeom plane = worldPlane(shape, pose);
+      for (std::uint32_t i = 0; i < np; ++i) {
+        if (!sb_.movable[i] && !b_dynamic) continue;
+        const double r = particles_.radius[i];
+        const int n = collideSpherePlane(particles_.x[i], r, plane, margin(r), cps);
+        emit(i, n, r, 2.0 * r);
+      }
+      continue;
+    }
+    Aabb box = shapeBounds(shape, pose);
+    box.lo.array() -= rmax + margin(rmax);
+    box.hi.array() += rmax + margin(rmax);
+    grid_.query(box, query_);
+    for (std::uint32_t i : query_) {
+      if (!sb_.movable[i] && !b_dynamic) continue;
+      const Vec3& c = particles_.x[i];
+      const double r = particles_.radius[i];
+      const double m = margin(r);
+      int n = 0;
+      double eff_d = 2.0 * r;
+      switch (shape.type) {
+        case ShapeType::Sphere:
+          n = collideSphereSphere(c, r, pose.pos, shape.radius, margin(std::min(r, shape.radius)), cps);
+          eff_d = 1.0 / (0.5 / r + 0.5 / shape.radius);
+          break;
+        case ShapeType::Box: n = collideSphereBox(c, r, pose, shape.half_extents, m, cps); break;
+        case ShapeType::Cylinder:
+          n = collideSphereCylinder(c, r, pose, shape.radius, shape.half_height, m, cps);
+          break;
+        case ShapeType::Mesh: n = shape.mesh->collideSphere(c, r, pose, m, cps, 8); break;
+        case ShapeType::Plane: break;
+      }
+      emit(i, n, r, eff_d);
+    }
+  }
+}
+
+void World::collideBodyShapes() {
+  // Bodies joined by a joint do not collide with each other (by default).
+  std::set<std::pair<std::uint32_t, std::uint32_t>> joined;
+  if (settings_.joints_disable_collision) {
+    for (const Joint& j : joints_) {
+      joined.emplace(std::min(j.body_a, j.body_b), std::max(j.body_a, j.body_b));
+    }
+  }
+  std::vector<Aabb> bounds(shapes_.size());
+  std::vector<Pose> poses(shapes_.size());
+  for (std::size_t s = 0; s < shapes_.size(); ++s) {
+    poses[s] = bodies_[shapes_[s].body].pose * shapes_[s].local;
+    bounds[s] = shapeBounds(shapes_[s], poses[s]);
+  }
+  ContactPoint cps[8];
+  for (std::uint32_t s1 = 0; s1 < shapes_.size(); ++s1) {
+    for (std::uint32_t s2 = s1 + 1; s2 < shapes_.size(); ++s2) {
+      const Shape *A = &shapes_[s1], *B = &shapes_[s2];
+      if (A->body == B->body || !shapesInteract(*A, *B)) continue;
+      if (!bodies_[A->body].dynamic() && !bodies_[B->body].dynamic()) continue;
+      if (joined.count({std::min(A->body, B->body), std::max(A->body, B->body)})) continue;
+      if (!bounds[s1].overlaps(bounds[s2])) continue;
+      std::uint32_t ia = s1, ib = s2;
+      // Order the pair so that A is the "smaller" primitive (sphere < box <
+      // cylinder < plane/mesh) as the narrow-phase functions expect.
+      auto rank = [](ShapeType t) {
+        switch (t) {
+          case ShapeType::Sphere: return 0;
+          case ShapeType::Box: return 1;
+          case ShapeType::Cylinder: return 2;
+          case ShapeType::Mesh: return 3;
+          case ShapeType::Plane: return 4;
+        }
+        return 5;
+      };
+      if (rank(A->type) > rank(B->type)) {
+        std::swap(A, B);
+        std::swap(ia, ib);
+      }
+      const Pose& pa = poses[ia];
+      const Pose& pb = poses[ib];
+      const double m = settings_.contact_margin + settings_.margin_per_radius *
+                                                      std::max(0.05, A->type == ShapeType::Sphere ? A->radius : 0.05);
+      int n = 0;
+      double rolling_radius = 0.0, eff_d = 1.0;
+      if (B->type == ShapeType::Plane) {
+        const PlaneGeom plane = worldPlane(*B, pb);
+        switch (A->type) {
+          case ShapeType::Sphere:
+            n = collideSpherePlane(pa.pos, A->radius, plane, m, cps);
+            rolling_radius = A->radius;
+            eff_d = 2.0 * A->radius;
+            break;
+          case ShapeType::Box:
+            n = collideBoxPlane(pa, A->half_extents, plane, m, cps);
+            eff_d = 2.0 * A->half_extents.minCoeff();
+            break;
+          case ShapeType::Cylinder:
+            n = collideCylinderPlane(pa, A->radius, A->half_height, plane, m, cps);
+            rolling_radius = A->radius;
+            eff_d = 2.0 * A->radius;
+            break;
+          default: break;
+        }
+      } else if (A->type == ShapeType::Sphere) {
+        rolling_radius = A->radius;
+        eff_d = 2.0 * A->radius;
+        switch (B->type) {
+          case ShapeType::Sphere:
+            n = collideSphereSphere(pa.pos, A->radius, pb.pos, B->radius, m, cps);
+            eff_d = 1.0 / (0.5 / A->radius + 0.5 / B->radius);
+            break;
+          case ShapeType::Box: n = collideSphereBox(pa.pos, A->radius, pb, B->half_extents, m, cps); break;
+          case ShapeType::Cylinder:
+            n = collideSphereCylinder(pa.pos, A->radius, pb, B->radius, B->half_height, m, cps);
+            break;
+          case ShapeType::Mesh: n = B->mesh->collideSphere(pa.pos, A->radius, pb, m, cps, 8); break;
+          default: break;
+        }
+      }
+      // Other pairs (box-box, cylinder-box, mesh-mesh, ...) are not generated.
+      const ContactMaterial& mat = materials_.pair(A->material, B->material);
+      for (int k = 0; k < n; ++k) {
+        const std::uint64_t key =
+            (1ull << 63) | (std::uint64_t(ia) << 32) | (std::uint64_t(ib) << 8) | std::uint64_t(k);
+        addBodyContact(entityOfBody(A->body), entityOfBody(B->body), key, cps[k], mat, rolling_radius, eff_d);
+      }
+    }
+  }
+  // Keys of body-body contacts are not generated in ascending order when
+  // shapes are swapped; sort that tail so warm starting can merge.
+  auto first_bb = std::find_if(body_contacts_.begin(), body_contacts_.end(),
+                               [](const BodyContact& c) { return (c.key >> 63) != 0; });
+  std::sort(first_bb, body_contacts_.end(), [](const BodyContact& x, const BodyContact& y) { return x.key < y.key; });
+}
+
+void World::addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle,
+                             std::uint32_t b_shape, int sub, const ContactPoint& cp,
+                             std::uint16_t mat_b, double rb_radius) {
+  SphereContact c;
+  c.a = a;
+  c.b = b_entity;
+  c.b_particle = b_particle;
+  c.n = cp.normal;
+  orthonormalBasis(c.n, c.t1, c.t2);
+  const double depth_half = 0.5 * std::max(cp.depth, 0.0);
+  const double r_a = particles_.radius[a];
+  c.ra = r_a - depth_half;
+  const double ima = sb_.inv_mass[a], iia = sb_.inv_inertia[a];
+  double imb = 0.0, iib = 0.0, eff_d, r_eff;
+  if (b_particle) {
+    c.rb = rb_radius - depth_half;
+    imb = sb_.inv_mass[b_entity];
+    iib = sb_.inv_inertia[b_entity];
+    eff_d = 1.0 / (0.5 / r_a + 0.5 / rb_radius);
+    r_eff = r_a * rb_radius / (r_a + rb_radius);
+    c.key = (std::uint64_t(a) << 32) | (std::uint64_t(b_entity) << 8);
+  } else {
+    const Body& body = bodies_[b_entity - particles_.size()];
+    c.rb = 0.0;
+    c.ub = body.pointVelocity(cp.point);
+    c.wb = body.w;
+    eff_d = 2.0 * r_a;
+    r_eff = r_a;
+    c.key = (std::uint64_t(b_shape) << 40) | (std::uint64_t(a) << 8) | std::uint64_t(sub);
+  }
+  const ContactMaterial& m = materials_.pair(particles_.material[a], mat_b);
+  const double h = settings_.h;
+  const double tau = m.damping_time_s > 0.0 ? m.damping_time_s : settings_.contact_damping_steps * h;
+  const SpookCoefficients k =
+      SpookCoefficients::make(1.0 / hertzSecantStiffness(m, eff_d, std::max(cp.depth, 0.0)), tau, h);
+  c.sigma_n = k.sigma;
+  c.upsilon = k.upsilon;
+  c.rhs_n = k.a * cp.depth;  // -a g with the gap g = -depth
+  const double dn = ima + imb;
+  const double dt = ima + imb + c.ra * c.ra * iia + c.rb * c.rb * iib;
+  const double dr = iia + iib;
+  c.inv_dn = 1.0 / (dn + c.sigma_n);
+  c.sigma_t = settings_.friction_regularization * dt;
+  c.inv_dt = dt > 0.0 ? 1.0 / (dt + c.sigma_t) : 0.0;
+  c.sigma_r = settings_.friction_regularization * dr;
+  c.inv_dr = dr > 0.0 ? 1.0 / (dr + c.sigma_r) : 0.0;
+  c.mu = m.friction;
+  c.rolling_bound = dr > 0.0 ? m.rolling * r_eff : 0.0;
+  c.restitution = m.restitution;
+  c.depth = cp.depth;
+  sphere_contacts_.push_back(c);
+}
+
+void World::addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key,
+                           const ContactPoint& cp, const ContactMaterial& m, double rolling_radius,
+                           double eff_d) {
+  BodyContact c;
+  c.a = ea;
+  c.b = eb;
+  c.key = key;
+  c.n = cp.normal;
+  orthonormalBasis(c.n, c.t1, c.t2);
+  const std::size_t np = particles_.size();
+  auto centre = [&](std::uint32_t e) { return e < np ? particles_.x[e] : bodies_[e - np].pose.pos; };
+  c.ra = cp.point - centre(ea);
+  c.rb = cp.point - centre(eb);
+  const Vec3 dirs[3] = {c.n, c.t1, c.t2};
+  const bool ma = sb_.movable[ea], mb = sb_.movable[eb];
+  c.inv_mass_a = ma ? sb_.inv_mass[ea] : 0.0;
+  c.inv_mass_b = mb ? sb_.inv_mass[eb] : 0.0;
+  double diag[6];
+  for (int k = 0; k < 6; ++k) {
+    const Vec3 dir = k < 3 ? dirs[k] : dirs[(k - 2) % 3];  // rolling t1, t2; twist n
+    c.ang_a[k] = k < 3 ? Vec3(c.ra.cross(dir)) : dir;
+    c.ang_b[k] = k < 3 ? Vec3(c.rb.cross(dir)) : dir;
+    c.resp_a[k] = ma ? sb_.invInertiaTimes(ea, c.ang_a[k]) : Vec3::Zero();
+    c.resp_b[k] = mb ? sb_.invInertiaTimes(eb, c.ang_b[k]) : Vec3::Zero();
+    diag[k] = c.ang_a[k].dot(c.resp_a[k]) + c.ang_b[k].dot(c.resp_b[k]);
+    if (k < 3) diag[k] += c.inv_mass_a + c.inv_mass_b;
+  }
+  const double h = settings_.h;
+  const double tau = m.damping_time_s > 0.0 ? m.damping_time_s : settings_.contact_damping_steps * h;
+  const SpookCoefficients sk =
+      SpookCoefficients::make(1.0 / hertzSecantStiffness(m, eff_d, std::max(cp.depth, 0.0)), tau, h);
+  c.sigma[0] = sk.sigma;
+  c.upsilon = sk.upsilon;
+  c.rhs_n = sk.a * cp.depth;
+  for (int k = 1; k < 6; ++k) c.sigma[k] = settings_.friction_regularization * diag[k];
+  for (int k = 0; k < 6; ++k) c.inv_d[k] = diag[k] + c.sigma[k] > 0.0 ? 1.0 / (diag[k] + c.sigma[k]) : 0.0;
+  c.mu = m.friction;
+  c.rolling_bound = m.rolling * rolling_radius;
+  c.restitution = m.restitution;
+  c.depth = cp.depth;
+  body_contacts_.push_back(c);
+}
+
+// ------------------------------------------------------------ build rows ----
+
+void World::buildRows() {
+  const double h = settings_.h;
+  const double ideal_tau = settings_.joint_damping_steps * h;
+  joint_rows_.clear();
+  std::vector<JointRow> bounded;
+  for (std::uint32_t ji = 0; ji < joints_.size(); ++ji) {
+    Joint& j = joints_[ji];
+    if (!j.enabled) continue;
+    row_specs_.clear();
+    jointRows(j, bodies_[j.body_a], bodies_[j.body_b], ideal_tau, row_specs_);
+    const bool warm = settings_.warm_start && j.num_rows_last == static_cast<int>(row_specs_.size());
+    j.num_rows_last = static_cast<int>(row_specs_.size());
+    for (std::size_t k = 0; k < row_specs_.size(); ++k) {
+      const JointRowSpec& spec = row_specs_[k];
+      JointRow r;
+      r.a = entityOfBody(j.body_a);
+      r.b = entityOfBody(j.body_b);
+      r.la = spec.la;
+      r.aa = spec.aa;
+      r.lb = spec.lb;
+      r.ab = spec.ab;
+      r.ma_l = sb_.inv_mass[r.a] * spec.la;
+      r.ma_a = sb_.invInertiaTimes(r.a, spec.aa);
+      r.mb_l = sb_.inv_mass[r.b] * spec.lb;
+      r.mb_a = sb_.invInertiaTimes(r.b, spec.ab);
+      const double d = r.la.dot(r.ma_l) + r.aa.dot(r.ma_a) + r.lb.dot(r.mb_l) + r.ab.dot(r.mb_a);
+      if (spec.holonomic) {
+        const SpookCoefficients sk = SpookCoefficients::make(spec.compliance, spec.damping_time, h);
+        r.sigma = sk.sigma;
+        r.rhs = -sk.a * spec.g;
+        r.upsilon = sk.upsilon;
+      } else {
+        r.sigma = spec.compliance / h;
+        r.rhs = spec.target;
+        r.upsilon = 0.0;
+      }
+      // A tiny relative regularisation keeps redundant ideal constraints
+      // (closed loops) factorisable.
+      r.sigma += 1e-10 * d;
+      if (!(d + r.sigma > 0.0)) continue;  // joint between immovable bodies
+      r.inv_d = 1.0 / (d + r.sigma);
+      r.lo = spec.lo * h;
+      r.hi = spec.hi * h;
+      r.joint = ji;
+      r.row_in_joint = static_cast<std::uint8_t>(k);
+      r.lambda = warm && k < j.impulse.size() ? j.impulse[k] : 0.0;
+      (spec.equality ? joint_rows_ : bounded).push_back(r);
+    }
+  }
+  problem_.num_equality_rows = static_cast<std::uint32_t>(joint_rows_.size());
+  joint_rows_.insert(joint_rows_.end(), bounded.begin(), bounded.end());
+}
+
+// ---------------------------------------------------------- impact stage ----
+
+void World::impactStage() {
+  // Sequential impact sub-stages: each solves Newton's law G v+ = -e G v-
+  // for the contacts approaching faster than the impact velocity, with the
+  // joints held at velocity level. A contact that starts approaching because
+  // of an earlier sub-stage (the next ball of a Newton's cradle) is an impact
+  // of the next sub-stage, so an impulse crosses a chain within one step.
+  const double vi = settings_.impact_velocity;
+  const double h = settings_.h;
+  int stage = 0;
+  for (; stage < settings_.impact_substages; ++stage) {
+    sphere_scratch_.clear();
+    impact_index_.clear();
+    for (std::uint32_t i = 0; i < sphere_contacts_.size(); ++i) {
+      const SphereContact& c = sphere_contacts_[i];
+      const Vec3 vb = c.b_particle ? sb_.v[c.b] : c.ub;
+      const double un = c.n.dot(sb_.v[c.a] - vb);
+      if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
+        SphereContact ic = c;
+        std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
+        ic.rhs_n = -c.restitution * un;
+        ic.inv_dn = 1.0 / (1.0 / c.inv_dn - c.sigma_n);  // Newton's law, no compliance
+        ic.sigma_n = 0.0;
+        impact_index_.push_back(i);
+        sphere_scratch_.push_back(ic);
+      }
+    }
+    impact_body_contacts_.clear();
+    impact_body_index_.clear();
+    bool bodies_hit = false;
+    for (std::uint32_t i = 0; i < body_contacts_.size(); ++i) {
+      const BodyContact& c = body_contacts_[i];
+      const double un = c.n.dot(sb_.v[c.a] - sb_.v[c.b]) + c.ang_a[0].dot(sb_.w[c.a]) - c.ang_b[0].dot(sb_.w[c.b]);
+      if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
+        BodyContact ic = c;
+        std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
+        ic.rhs_n = -c.restitution * un;
+        ic.inv_d[0] = 1.0 / (1.0 / c.inv_d[0] - c.sigma[0]);
+        ic.sigma[0] = 0.0;
+        impact_body_index_.push_back(i);
+        impact_body_contacts_.push_back(ic);
+        bodies_hit = true;
+      }
+    }
+    if (sphere_scratch_.empty() && impact_body_contacts_.empty()) break;
+    impact_rows_.clear();
+    std::uint32_t neq = 0;
+    if (bodies_hit) {
+      for (std::uint32_t k = 0; k < problem_.num_equality_rows; ++k) {
+        JointRow r = joint_rows_[k];
+        r.rhs = 0.0;
+        r.lambda = 0.0;
+        r.sigma = 1e-10 / r.inv_d;
+        impact_rows_.push_back(r);
+      }
+      neq = static_cast<std::uint32_t>(impact_rows_.size());
+    }
+    SolverProblem p;
+    p.bodies = &sb_;
+    p.joint_rows = &impact_rows_;
+    p.num_equality_rows = neq;
+    p.body_contacts = &impact_body_contacts_;
+    p.sphere_contacts = &sphere_scratch_;
+    p.impact_stage = true;
+    SolverSettings s;
+    s.max_iterations = settings_.impact_iterations;
+    s.tolerance = settings_.tolerance;
+    s.threads = 1;
+    stats_.impact = impact_hybrid_.solve(p, s);
+    stats_.impacts += static_cast<std::uint32_t>(sphere_scratch_.size() + impact_body_contacts_.size());
+    for (std::uint32_t k : impact_index_) sphere_contacts_[k].impacting = 1;
+    for (std::uint32_t k : impact_body_index_) body_contacts_[k].impacting = 1;
+  }
+  stats_.impact_substages = stage;
+}
+
+// ---------------------------------------------------- forces, rhs, solve ----
+
+void World::spookRhs() {
+  // Upsilon G v with v the velocity after the impact stage, before forces.
+  for (auto& c : sphere_contacts_) {
+    const Vec3 vb = c.b_particle ? sb_.v[c.b] : c.ub;
+    c.rhs_n += c.upsilon * c.n.dot(sb_.v[c.a] - vb);
+  }
+  for (auto& c : body_contacts_) {
+    const double un = c.n.dot(sb_.v[c.a] - sb_.v[c.b]) + c.ang_a[0].dot(sb_.w[c.a]) - c.ang_b[0].dot(sb_.w[c.b]);
+    c.rhs_n += c.upsilon * un;
+  }
+  for (auto& r : joint_rows_) r.rhs += r.upsilon * r.velocity(sb_);
+}
+
+void World::applyForces() {
+  const double h = settings_.h;
+  const Vec3 dvg = h * settings_.gravity;
+  const std::size_t np = particles_.size();
+  for (std::size_t i = 0; i < np; ++i) {
+    if (sb_.movable[i]) sb_.v[i] += dvg;
+  }
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    Body& body = bodies_[b];
+    if (!body.dynamic()) continue;
+    const std::size_t e = np + b;
+    if (!body.shaft) {
+      sb_.v[e] += h * body.force / body.mass;
+      if (body.gravity) sb_.v[e] += dvg;
+    }
+    Vec3 w = sb_.w[e] + h * (sb_.inv_inertia_body[b] * body.torque);
+    if (!body.shaft) {
+      // Gyroscopic torque -w x (I w), integrated implicitly with one Newton
+      // step in the body frame (Catto, "Numerical Methods", GDC 2015): stable
+      // for the fast-spinning, asymmetric bodies where explicit Euler gains
+      // energy.
+      const Mat3 r = body.pose.rot.toRotationMatrix();
+      const Vec3 wb = r.transpose() * w;
+      const Mat3& I = body.inertia;
+      const Vec3 f = h * wb.cross(I * wb);
+      const Mat3 jac = I + h * (skew(wb) * I - skew(I * wb));
+      w = r * (wb - jac.partialPivLu().solve(f));
+    }
+    sb_.w[e] = w;
+  }
+}
+
+void World::warmStart() {
+  std::size_t cursor = 0;
+  stats_.warm_started = 0;
+  if (!settings_.warm_start) return;
+  // Particle pairs then particle-shape contacts, each in ascending key order.
+  for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
+    SphereContact& c = sphere_contacts_[i];
+    if (const StoredImpulse* s = findStored(prev_pp_, cursor, c.key)) {
+      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      ++stats_.warm_started;
+    }
+  }
+  cursor = 0;
+  for (std::uint32_t i = num_pp_contacts_; i < sphere_contacts_.size(); ++i) {
+    SphereContact& c = sphere_contacts_[i];
+    if (const StoredImpulse* s = findStored(prev_ps_, cursor, c.key)) {
+      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      ++stats_.warm_started;
+    }
+  }
+  cursor = 0;
+  for (auto& c : body_contacts_) {
+    if (const StoredImpulse* s = findStored(prev_body_, cursor, c.key)) {
+      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      ++stats_.warm_started;
+    }
+  }
+  for (auto& c : sphere_contacts_) {
+    // A stale normal impulse on a contact that is now opening would pull it
+    // back; the friction bound keeps the tangential ones consistent.
+    applySphereContactImpulse(c, sb_);
+  }
+  for (auto& c : body_contacts_) applyBodyContactImpulse(c, sb_);
+  for (auto& r : joint_rows_) r.apply(sb_, r.lambda);
+}
+
+void World::solveMain() {
+  // Greedy colouring in key order: contacts of one colour share no movable
+  // particle. Deterministic, so the sweep order is the same for any thread
+  // count. Contacts beyond 64 colours run serially after the colours.
+  const std::size_t nc = sphere_contacts_.size();
+  color_masks_.assign(sb_.size(), 0);
+  color_count_.assign(65, 0);
+  for (auto& c : sphere_contacts_) {
+    std::uint64_t used = color_masks_[c.a];
+    const bool b_mov = c.b_particle && sb_.movable[c.b];
+    if (b_mov) used |= color_masks_[c.b];
+    int color = 64;
+    if (~used != 0) {
+      color = __builtin_ctzll(~used);
+      const std::uint64_t bit = 1ull << color;
+      color_masks_[c.a] |= bit;
+      if (b_mov) color_masks_[c.b] |= bit;
+    }
+    c.color = static_cast<std::uint16_t>(color);
+    ++color_count_[color];
+  }
+  int ncolors = 0;
+  for (int k = 0; k < 64; ++k)
+    if (color_count_[k]) ncolors = k + 1;
+  problem_.color_begin.assign(ncolors + 1, 0);
+  for (int k = 0; k < ncolors; ++k) problem_.color_begin[k + 1] = problem_.color_begin[k] + color_count_[k];
+  problem_.serial_begin = ncolors ? problem_.color_begin[ncolors] : 0;
+  problem_.order.resize(nc);
+  {
+    std::vector<std::uint32_t>& fill = color_count_;
+    for (int k = 0; k < ncolors; ++k) fill[k] = problem_.color_begin[k];
+    fill[64] = problem_.serial_begin;
+    for (std::uint32_t i = 0; i < nc; ++i) {
+      const int k = sphere_contacts_[i].color;
+      problem_.order[fill[k]++] = i;
+    }
+  }
+  problem_.bodies = &sb_;
+  problem_.joint_rows = &joint_rows_;
+  problem_.body_contacts = &body_contacts_;
+  problem_.sphere_contacts = &sphere_contacts_;
+  problem_.impact_stage = false;
+  SolverSettings s;
+  s.max_iterations = settings_.iterations;
+  s.tolerance = settings_.tolerance;
+  s.threads = settings_.threads;
+  stats_.solve = solver().solve(problem_, s);
+}
+
+// ------------------------------------------------------------- integrate ----
+
+void World::integrate() {
+  const double h = settings_.h;
+  const std::size_t np = particles_.size();
+  for (std::size_t i = 0; i < np; ++i) {
+    particles_.v[i] = sb_.v[i];
+    particles_.w[i] = sb_.w[i];
+    particles_.x[i] += h * sb_.v[i];
+  }
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    Body& body = bodies_[b];
+    body.force.setZero();
+    body.torque.setZero();
+    if (body.motion == MotionType::Static) continue;
+    if (body.dynamic()) {
+      body.v = body.shaft ? Vec3::Zero() : sb_.v[np + b];
+      body.w = sb_.w[np + b];
+    }
+    body.pose.pos += h * body.v;
+    const Vec3 half = 0.5 * h * body.w;
+    Quat dq(0.0, half.x(), half.y(), half.z());
+    Quat& q = body.pose.rot;
+    q.coeffs() += (dq * q).coeffs();
+    q.normalize();
+  }
+}
+
+void World::storeImpulses() {
+  prev_pp_.resize(num_pp_contacts_);
+  for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
+    prev_pp_[i].key = sphere_contacts_[i].key;
+    std::copy(std::begin(sphere_contacts_[i].lambda), std::end(sphere_contacts_[i].lambda), prev_pp_[i].lambda);
+  }
+  const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
+  prev_ps_.resize(nps);
+  for (std::size_t i = 0; i < nps; ++i) {
+    const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
+    prev_ps_[i].key = c.key;
+    std::copy(std::begin(c.lambda), std::end(c.lambda), prev_ps_[i].lambda);
+  }
+  prev_body_.resize(body_contacts_.size());
+  for (std::size_t i = 0; i < body_contacts_.size(); ++i) {
+    prev_body_[i].key = body_contacts_[i].key;
+    std::copy(std::begin(body_contacts_[i].lambda), std::end(body_contacts_[i].lambda), prev_body_[i].lambda);
+  }
+  for (auto& j : joints_) j.impulse.fill(0.0);
+  for (const auto& r : joint_rows_) {
+    if (r.row_in_joint < joints_[r.joint].impulse.size()) joints_[r.joint].impulse[r.row_in_joint] = r.lambda;
+  }
+  double pen = 0.0;
+  for (const auto& c : sphere_contacts_) pen = std::max(pen, c.depth);
+  for (const auto& c : body_contacts_) pen = std::max(pen, c.depth);
+  stats_.max_penetration = pen;
+}
+
+void World::checkState() {
+  const double vmax2 = settings_.max_speed * settings_.max_speed;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (!particles_.x[i].allFinite() || !particles_.v[i].allFinite() || !particles_.w[i].allFinite()) {
+      throw NumericalBlowUp(step_count_, "particle " + std::to_string(i) + " has a non-finite state");
+    }
+    if (particles_.v[i].squaredNorm() > vmax2) {
+      throw NumericalBlowUp(step_count_, "particle " + std::to_string(i) + " speed " +
+                                             std::to_string(particles_.v[i].norm()) + " m/s exceeds max_speed");
+    }
+  }
+  for (const Body& b : bodies_) {
+    if (!b.pose.pos.allFinite() || !b.pose.rot.coeffs().allFinite() || !b.v.allFinite() || !b.w.allFinite()) {
+      throw NumericalBlowUp(step_count_, "body '" + b.name + "' has a non-finite state");
+    }
+    if (b.v.squaredNorm() > vmax2) {
+      throw NumericalBlowUp(step_count_, "body '" + b.name + "' speed exceeds max_speed");
+    }
+  }
+  const double ke = kineticEnergy();
+  // Runaway: a thousandfold jump of the kinetic energy within one step
+  // (impacts and springs release energy, but not at that rate).
+  if (ke > 1e3 * (ke_before_step_ + 1.0)) {
+    throw NumericalBlowUp(step_count_, "kinetic energy jumped from " + std::to_string(ke_before_step_) +
+                                           " J to " + std::to_string(ke) + " J");
+  }
+  stats_.kinetic_energy = ke;
+}
+
+// ---------------------------------------------------------------- queries ----
+
+double World::kineticEnergy() const {
+  double ke = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.inv_mass[i] <= 0.0) continue;
+    ke += 0.5 * particles_.v[i].squaredNorm() / particles_.inv_mass[i] +
+          0.5 * particles_.w[i].squaredNorm() / particles_.inv_inertia[i];
+  }
+  for (const Body& b : bodies_) {
+    if (!b.dynamic()) continue;
+    const Mat3 r = b.pose.rot.toRotationMatrix();
+    const Vec3 wb = r.transpose() * b.w;
+    if (!b.shaft) ke += 0.5 * b.mass * b.v.squaredNorm();
+    ke += 0.5 * wb.dot(b.inertia * wb);
+  }
+  return ke;
+}
+
+std::uint64_t World::stateHash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, std::size_t n) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    mix(particles_.x[i].data(), 3 * sizeof(double));
+    mix(particles_.v[i].data(), 3 * sizeof(double));
+    mix(particles_.w[i].data(), 3 * sizeof(double));
+  }
+  for (const Body& b : bodies_) {
+    mix(b.pose.pos.data(), 3 * sizeof(double));
+    mix(b.pose.rot.coeffs().data(), 4 * sizeof(double));
+    mix(b.v.data(), 3 * sizeof(double));
+    mix(b.w.data(), 3 * sizeof(double));
+  }
+  return h;
+}
+
+int World::multibodyDof() const {
+  // Coordinates: 6 per dynamic body, 1 per shaft (rotation about its axis).
+  std::vector<int> col(bodies_.size(), -1);
+  int ncoord = 0;
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    if (!bodies_[b].dynamic()) continue;
+    col[b] = ncoord;
+    ncoord += bodies_[b].shaft ? 1 : 6;
+  }
+  std::vector<JointRowSpec> specs;
+  std::vector<Eigen::RowVectorXd> rows;
+  for (const Joint& j : joints_) {
+    if (!j.enabled) continue;
+    specs.clear();
+    jointRows(j, bodies_[j.body_a], bodies_[j.body_b], settings_.h, specs);
+    for (const JointRowSpec& s : specs) {
+      if (!s.equality) continue;
+      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(ncoord);
+      auto put = [&](std::uint32_t b, const Vec3& l, const Vec3& a) {
+        if (col[b] < 0) return;
+        const Body& body = bodies_[b];
+        if (body.shaft) {
+          r[col[b]] += a.dot(body.pose.rot * body.shaft_axis.normalized());
+        } else {
+          r.segment<3>(col[b]) += l.transpose();
+          r.segment<3>(col[b] + 3) += a.transpose();
+        }
+      };
+      put(j.body_a, s.la, s.aa);
+      put(j.body_b, s.lb, s.ab);
+      rows.push_back(r);
+    }
+  }
+  if (rows.empty() || ncoord == 0) return ncoord;
+  Eigen::MatrixXd g(rows.size(), ncoord);
+  for (std::size_t i = 0; i < rows.size(); ++i) g.row(i) = rows[i];
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(g);
+  lu.setThreshold(1e-9);
+  return ncoord - static_cast<int>(lu.rank());
+}
+
+}  // namespace berm_sim

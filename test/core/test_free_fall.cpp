@@ -1,0 +1,51 @@
+// Verification 1: free fall and projectile against the closed form.
+#include <gtest/gtest.h>
+
+#include "world_fixtures.h"
+
+namespace berm_sim {
+
+// Symplectic Euler gives x_n = x0 + v0 t + g t^2/2 + g h t/2 exactly; the
+// O(h) term is the scheme's known error, so the test checks both the
+// closed form within that bound and the bound itself.
+TEST(FreeFall, ParticleProjectileMatchesClosedForm) {
+  World::Settings s;
+  s.h = 1e-3;
+  World w(s);
+  const Vec3 x0(0, 0, 100), v0(3, -2, 10);
+  w.particles().add(x0, 0.1, 2600.0, 0, v0);
+  const int steps = 2000;
+  for (int i = 0; i < steps; ++i) w.step();
+  const double t = steps * s.h;
+  const Vec3 exact = x0 + v0 * t + 0.5 * s.gravity * t * t;
+  const Vec3 err = w.particles().x[0] - exact;
+  EXPECT_LT(err.norm(), 0.5 * 9.81 * s.h * t + 1e-9);
+  EXPECT_NEAR(err.z(), 0.5 * s.gravity.z() * s.h * t, 1e-9);  // the scheme's g h t / 2
+  EXPECT_NEAR(err.x(), 0.0, 1e-9);
+  EXPECT_NEAR((w.particles().v[0] - (v0 + s.gravity * t)).norm(), 0.0, 1e-9);
+}
+
+TEST(FreeFall, SpinningBoxKeepsMomentumAndEnergyOfRotation) {
+  World::Settings s;
+  s.h = 1e-3;
+  s.gravity = Vec3::Zero();
+  World w(s);
+  Body b;
+  b.mass = 10.0;
+  b.inertia = boxInertia(b.mass, Vec3(0.5, 0.3, 0.1));
+  b.w = Vec3(0.1, 5.0, 0.05);  // near the intermediate axis: tumbling
+  b.v = Vec3(1, 2, 3);
+  const auto id = w.addBody(b);
+  const Vec3 L0 = b.pose.rot * (b.inertia * (b.pose.rot.conjugate() * b.w));
+  const double e0 = w.kineticEnergy();
+  for (int i = 0; i < 3000; ++i) w.step();
+  const Body& r = w.body(id);
+  const Mat3 R = r.pose.rot.toRotationMatrix();
+  const Vec3 L = R * r.inertia * R.transpose() * r.w;
+  EXPECT_NEAR((r.pose.pos - Vec3(3, 6, 9)).norm(), 0.0, 1e-9);
+  // The implicit gyroscopic step dissipates slightly; 1 % over 3 s.
+  EXPECT_LT((L - L0).norm() / L0.norm(), 1e-2);
+  EXPECT_LT(std::abs(w.kineticEnergy() - e0) / e0, 1e-2);
+}
+
+}  // namespace berm_sim
