@@ -28,17 +28,17 @@ inline void projectDisc(double& x, double& y, double r) {
 }  // namespace
 
 double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
-  Vec3 va = s.v[c.a];
-  Vec3 wa = s.w[c.a];
-  const double ima = s.inv_mass[c.a];
-  const double iia = s.inv_inertia[c.a];
+  Vec3 va = s.m[c.a].v;
+  Vec3 wa = s.m[c.a].w;
+  const double ima = s.m[c.a].inv_mass;
+  const double iia = s.m[c.a].inv_inertia;
   Vec3 vb, wb;
   double imb = 0.0, iib = 0.0;
   if (c.b_particle) {
-    vb = s.v[c.b];
-    wb = s.w[c.b];
-    imb = s.inv_mass[c.b];
-    iib = s.inv_inertia[c.b];
+    vb = s.m[c.b].v;
+    wb = s.m[c.b].w;
+    imb = s.m[c.b].inv_mass;
+    iib = s.m[c.b].inv_inertia;
   } else {
     vb = c.ub;
     wb = c.wb;
@@ -102,12 +102,12 @@ double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
   }
 
   if (ima > 0.0 || iia > 0.0) {
-    s.v[c.a] = va;
-    s.w[c.a] = wa;
+    s.m[c.a].v = va;
+    s.m[c.a].w = wa;
   }
   if (c.b_particle && (imb > 0.0 || iib > 0.0)) {
-    s.v[c.b] = vb;
-    s.w[c.b] = wb;
+    s.m[c.b].v = vb;
+    s.m[c.b].w = wb;
   }
   return change;
 }
@@ -116,19 +116,19 @@ void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
   const Vec3 p = c.lambda[0] * c.n + c.lambda[1] * c.t1 + c.lambda[2] * c.t2;
   const Vec3 ang = c.lambda[2] * c.t1 - c.lambda[1] * c.t2;
   const Vec3 m = c.lambda[3] * c.t1 + c.lambda[4] * c.t2 + c.lambda[5] * c.n;
-  s.v[c.a] += s.inv_mass[c.a] * p;
-  s.w[c.a] += s.inv_inertia[c.a] * (c.ra * ang + m);
+  s.m[c.a].v += s.m[c.a].inv_mass * p;
+  s.m[c.a].w += s.m[c.a].inv_inertia * (c.ra * ang + m);
   if (c.b_particle) {
-    s.v[c.b] -= s.inv_mass[c.b] * p;
-    s.w[c.b] += s.inv_inertia[c.b] * (c.rb * ang - m);
+    s.m[c.b].v -= s.m[c.b].inv_mass * p;
+    s.m[c.b].w += s.m[c.b].inv_inertia * (c.rb * ang - m);
   }
 }
 
 double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact) {
-  Vec3& va = s.v[c.a];
-  Vec3& wa = s.w[c.a];
-  Vec3& vb = s.v[c.b];
-  Vec3& wb = s.w[c.b];
+  Vec3& va = s.m[c.a].v;
+  Vec3& wa = s.m[c.a].w;
+  Vec3& vb = s.m[c.b].v;
+  Vec3& wb = s.m[c.b].w;
   const Vec3 lin[3] = {c.n, c.t1, c.t2};
   double change = 0.0;
 
@@ -191,11 +191,11 @@ void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s) {
     const double l = c.lambda[k];
     if (l == 0.0) continue;
     if (k < 3) {
-      s.v[c.a] += (c.inv_mass_a * l) * lin[k];
-      s.v[c.b] -= (c.inv_mass_b * l) * lin[k];
+      s.m[c.a].v += (c.inv_mass_a * l) * lin[k];
+      s.m[c.b].v -= (c.inv_mass_b * l) * lin[k];
     }
-    s.w[c.a] += l * c.resp_a[k];
-    s.w[c.b] -= l * c.resp_b[k];
+    s.m[c.a].w += l * c.resp_a[k];
+    s.m[c.b].w -= l * c.resp_b[k];
   }
 }
 
@@ -217,17 +217,24 @@ double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
     return change;
   }
   const std::uint32_t* order = p.order.data();
-  const std::size_t ncolors = p.color_begin.empty() ? 0 : p.color_begin.size() - 1;
+  const std::int64_t ncolors = p.color_begin.empty() ? 0 : std::int64_t(p.color_begin.size()) - 1;
   // Contacts of one colour share no movable particle, so their updates are
-  // independent: the result is the same for any thread count.
-  for (std::size_t k = 0; k < ncolors; ++k) {
-    const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
-    double color_change = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : color_change) if (end - begin > 512 && threads > 1)
-    for (std::int64_t i = begin; i < end; ++i) {
-      color_change = std::max(color_change, solveSphereContact(cs[order[i]], s, impact));
+  // independent: the result is the same for any thread count. One parallel
+  // region per sweep; the implicit barrier of each `omp for` separates the
+  // colours.
+  if (threads > 1 && ncolors > 0) {
+#pragma omp parallel num_threads(threads) reduction(max : change)
+    for (std::int64_t k = 0; k < ncolors; ++k) {
+      const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
+#pragma omp for schedule(static)
+      for (std::int64_t i = begin; i < end; ++i) {
+        change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+      }
     }
-    change = std::max(change, color_change);
+  } else {
+    for (std::int64_t i = 0; i < std::int64_t(p.serial_begin); ++i) {
+      change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+    }
   }
   for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {
     change = std::max(change, solveSphereContact(cs[order[i]], s, impact));

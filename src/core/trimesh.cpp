@@ -400,61 +400,95 @@ int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double mar
     return x.dist < y.dist || (x.dist == y.dist && x.triangle < y.triangle);
   });
 
-  // A candidate on a triangle's edge or vertex is a "ghost" when another
-  // triangle containing that feature (by vertex indices, i.e. the mesh
-  // connectivity) has its closest point elsewhere: the squared distance to a
-  // triangle is strictly convex, so that triangle's unique minimiser is then
-  // strictly closer and the distance decreases from our feature into it. The
-  // feature is no local minimum of the distance to the mesh, and its tilted
-  // normal would push the sphere sideways; dropping it keeps a sphere on a
-  // floor at one vertical contact however close it is to an internal edge.
-  //
-  // The test compares closest points, not distances, on purpose: at lateral
-  // offset L from an internal edge the ghost is only ~L^2/(2h) further away
-  // than the true contact, which sinks below any distance tolerance while the
-  // points are still far from equal. Points within same_point_tol are the
-  // same mesh point and are left to the duplicate merge below, so there is
-  // no offset at which a ghost escapes both.
-  bool keep[kMaxCandidates];
-  for (int i = 0; i < num_found; ++i) {
-    keep[i] = true;
-    const SphereCandidate& ci = found[i];
-    if (ci.feature != kFeatureFace) {
-      std::uint32_t shared[3];
-      const int num_shared = featureVertices(&indices_[3 * ci.triangle], ci.feature, shared);
-      for (int j = 0; j < num_found && keep[i]; ++j) {
-        // A triangle containing our point is at most rounding further away;
-        // the list is sorted, so nothing beyond this can contain it.
-        if (found[j].dist > ci.dist + same_point_tol) break;
-        if (j == i || (found[j].closest - ci.closest).squaredNorm() <= same_point_tol2) continue;
-        const std::uint32_t* other = &indices_[3 * found[j].triangle];
-        bool contains_feature = true;
-        for (int k = 0; k < num_shared; ++k)
-          contains_feature = contains_feature && triangleHasVertex(other, shared[k]);
-        if (contains_feature) keep[i] = false;
+  // 1. Duplicates. One mesh point reached from several triangles (a vertex
+  //    from its fan, an edge from both sides, vertex copies in a soup) with
+  //    one normal is one contact. Points within same_point_tol with equal
+  //    normals are linked and the links closed transitively: a
+  //    tolerance test alone is not transitive, and a sphere a few tol from a
+  //    vertex sees a chain of such points (vertex, edge points, face point)
+  //    whose ends are just over tol apart.
+  std::int8_t cluster[kMaxCandidates];
+  for (int i = 0; i < num_found; ++i) cluster[i] = static_cast<std::int8_t>(i);
+  auto root = [&cluster](int i) {
+    while (cluster[i] != i) i = cluster[i] = cluster[cluster[i]];
+    return i;
+  };
+  auto triangleNormal = [this](std::uint32_t t) {
+    const std::uint32_t* tri = &indices_[3 * t];
+    const Vec3 a = vertex(tri[0]);
+    return Vec3((vertex(tri[1]) - a).cross(vertex(tri[2]) - a).normalized());
+  };
+  auto near = [&](int i, int j) {
+    return (found[i].closest - found[j].closest).squaredNorm() <= same_point_tol2;
+  };
+  for (int i = 0; i < num_found; ++i)
+    for (int j = i + 1; j < num_found; ++j) {
+      if (found[j].dist > found[i].dist + same_point_tol) break;  // sorted: too far from here on
+      if (!near(i, j)) continue;
+      // Off the surface, normals of coinciding points differ only by
+      // rounding amplified by 1/dist. A centre on the surface takes the
+      // triangles' own normals, and those are what tell a crease (two
+      // genuine contacts) from a flat joint; comparing them also when only
+      // one of the pair is on the surface keeps that boundary seamless.
+      const bool off_surface = found[i].dist > same_point_tol && found[j].dist > same_point_tol;
+      if (off_surface ||
+          triangleNormal(found[i].triangle).dot(triangleNormal(found[j].triangle)) >=
+              kSameNormalCos) {
+        const int ri = root(i), rj = root(j);
+        // The smaller index (the deeper candidate) becomes the root.
+        cluster[std::max(ri, rj)] = static_cast<std::int8_t>(std::min(ri, rj));
       }
     }
-    if (!keep[i]) continue;
-    // One mesh point reached from several triangles (a vertex from its fan,
-    // an edge from both sides, or vertex copies in a soup that connectivity
-    // cannot relate) with the same normal is one contact; the sorted order
-    // keeps the deepest copy. Differing normals only occur for a centre on
-    // the surface (triangle normals), e.g. exactly on a convex edge, and
-    // there both faces are genuine.
-    for (int j = 0; j < i; ++j) {
-      if (!keep[j]) continue;
-      if ((found[j].closest - ci.closest).squaredNorm() <= same_point_tol2 &&
-          found[j].normal.dot(ci.normal) >= kSameNormalCos) {
-        keep[i] = false;
-        break;
-      }
+
+  // 2. Ghosts. An edge or vertex candidate i is a ghost when the triangle
+  //    of a candidate j from another cluster contains that feature (by
+  //    vertex indices, i.e. the mesh connectivity), hence contains q_i, but
+  //    has its closest point q_j elsewhere. Squared distance to a triangle
+  //    is strictly convex, so q_j is then strictly closer and the distance
+  //    decreases from q_i into j's triangle: q_i is no local minimum of the
+  //    distance to the mesh, and its tilted normal would push the sphere
+  //    sideways (a floor's internal edges). Points are compared rather than
+  //    distances on purpose: at lateral offset L from an internal edge the
+  //    ghost is only ~L^2/(2h) further away than the true contact, below any
+  //    distance tolerance while the points still differ.
+  bool ghost[kMaxCandidates];
+  for (int i = 0; i < num_found; ++i) {
+    ghost[i] = false;
+    const SphereCandidate& ci = found[i];
+    if (ci.feature == kFeatureFace) continue;  // a face point is a local minimum
+    std::uint32_t shared[3];
+    const int num_shared = featureVertices(&indices_[3 * ci.triangle], ci.feature, shared);
+    for (int j = 0; j < num_found && !ghost[i]; ++j) {
+      // A triangle containing q_i is at most rounding further away than q_i;
+      // the list is sorted, so none can follow.
+      if (found[j].dist > ci.dist + same_point_tol) break;
+      if (j == i || near(i, j) || root(i) == root(j)) continue;
+      const std::uint32_t* other = &indices_[3 * found[j].triangle];
+      bool contains_feature = true;
+      for (int k = 0; k < num_shared; ++k)
+        contains_feature = contains_feature && triangleHasVertex(other, shared[k]);
+      ghost[i] = contains_feature;
     }
   }
 
+  // 3. One contact per cluster that has a non-ghost member (a cluster with a
+  //    face member always has), represented by its deepest such member.
+  int representative[kMaxCandidates];
+  for (int i = 0; i < num_found; ++i) representative[i] = -1;
+  for (int i = num_found - 1; i >= 0; --i)
+    if (!ghost[i]) representative[root(i)] = i;
+  // The deepest candidate is the global minimum of the distance, a genuine
+  // contact; only a pathological rounding loop in the ghost test could have
+  // dropped its whole cluster.
+  if (std::all_of(representative, representative + num_found, [](int x) { return x < 0; }))
+    representative[0] = 0;
+
   int written = 0;
-  for (int i = 0; i < num_found && written < max_out; ++i) {
-    if (!keep[i]) continue;
-    const SphereCandidate& ci = found[i];
+  for (int c = 0; c < num_found && written < max_out; ++c) {
+    // Roots are the deepest member of their cluster, so walking roots in
+    // sorted order writes the contacts deepest first.
+    if (root(c) != c || representative[c] < 0) continue;
+    const SphereCandidate& ci = found[representative[c]];
     const Vec3 sphere_surface = p - r * ci.normal;
     ContactPoint& contact = out[written++];
     contact.point = pose.apply(0.5 * (ci.closest + sphere_surface));

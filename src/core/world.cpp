@@ -169,25 +169,22 @@ void World::step() {
 void World::prepareBodies() {
   const std::size_t np = particles_.size(), nb = bodies_.size();
   sb_.num_particles = static_cast<std::uint32_t>(np);
-  sb_.v.resize(np + nb);
-  sb_.w.resize(np + nb);
-  sb_.inv_mass.resize(np + nb);
-  sb_.inv_inertia.resize(np + nb);
+  sb_.m.resize(np + nb);
   sb_.inv_inertia_body.resize(nb);
   sb_.movable.resize(np + nb);
   for (std::size_t i = 0; i < np; ++i) {
-    sb_.v[i] = particles_.v[i];
-    sb_.w[i] = particles_.w[i];
-    sb_.inv_mass[i] = particles_.inv_mass[i];
-    sb_.inv_inertia[i] = particles_.inv_inertia[i];
+    sb_.m[i].v = particles_.v[i];
+    sb_.m[i].w = particles_.w[i];
+    sb_.m[i].inv_mass = particles_.inv_mass[i];
+    sb_.m[i].inv_inertia = particles_.inv_inertia[i];
     sb_.movable[i] = particles_.inv_mass[i] > 0.0;
   }
   for (std::size_t b = 0; b < nb; ++b) {
     const Body& body = bodies_[b];
-    sb_.v[np + b] = body.v;
-    sb_.w[np + b] = body.w;
-    sb_.inv_mass[np + b] = body.invMass();
-    sb_.inv_inertia[np + b] = 0.0;
+    sb_.m[np + b].v = body.v;
+    sb_.m[np + b].w = body.w;
+    sb_.m[np + b].inv_mass = body.invMass();
+    sb_.m[np + b].inv_inertia = 0.0;
     sb_.inv_inertia_body[b] = body.invInertiaWorld();
     sb_.movable[np + b] = body.dynamic();
   }
@@ -399,12 +396,12 @@ void World::addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_par
   const double depth_half = 0.5 * std::max(cp.depth, 0.0);
   const double r_a = particles_.radius[a];
   c.ra = r_a - depth_half;
-  const double ima = sb_.inv_mass[a], iia = sb_.inv_inertia[a];
+  const double ima = sb_.m[a].inv_mass, iia = sb_.m[a].inv_inertia;
   double imb = 0.0, iib = 0.0, eff_d, r_eff;
   if (b_particle) {
     c.rb = rb_radius - depth_half;
-    imb = sb_.inv_mass[b_entity];
-    iib = sb_.inv_inertia[b_entity];
+    imb = sb_.m[b_entity].inv_mass;
+    iib = sb_.m[b_entity].inv_inertia;
     eff_d = 1.0 / (0.5 / r_a + 0.5 / rb_radius);
     r_eff = r_a * rb_radius / (r_a + rb_radius);
     c.key = (std::uint64_t(a) << 32) | (std::uint64_t(b_entity) << 8);
@@ -455,8 +452,8 @@ void World::addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key
   c.rb = cp.point - centre(eb);
   const Vec3 dirs[3] = {c.n, c.t1, c.t2};
   const bool ma = sb_.movable[ea], mb = sb_.movable[eb];
-  c.inv_mass_a = ma ? sb_.inv_mass[ea] : 0.0;
-  c.inv_mass_b = mb ? sb_.inv_mass[eb] : 0.0;
+  c.inv_mass_a = ma ? sb_.m[ea].inv_mass : 0.0;
+  c.inv_mass_b = mb ? sb_.m[eb].inv_mass : 0.0;
   double diag[6];
   for (int k = 0; k < 6; ++k) {
     const Vec3 dir = k < 3 ? dirs[k] : dirs[(k - 2) % 3];  // rolling t1, t2; twist n
@@ -506,9 +503,9 @@ void World::buildRows() {
       r.aa = spec.aa;
       r.lb = spec.lb;
       r.ab = spec.ab;
-      r.ma_l = sb_.inv_mass[r.a] * spec.la;
+      r.ma_l = sb_.m[r.a].inv_mass * spec.la;
       r.ma_a = sb_.invInertiaTimes(r.a, spec.aa);
-      r.mb_l = sb_.inv_mass[r.b] * spec.lb;
+      r.mb_l = sb_.m[r.b].inv_mass * spec.lb;
       r.mb_a = sb_.invInertiaTimes(r.b, spec.ab);
       const double d = r.la.dot(r.ma_l) + r.aa.dot(r.ma_a) + r.lb.dot(r.mb_l) + r.ab.dot(r.mb_a);
       if (spec.holonomic) {
@@ -554,8 +551,8 @@ void World::impactStage() {
     impact_index_.clear();
     for (std::uint32_t i = 0; i < sphere_contacts_.size(); ++i) {
       const SphereContact& c = sphere_contacts_[i];
-      const Vec3 vb = c.b_particle ? sb_.v[c.b] : c.ub;
-      const double un = c.n.dot(sb_.v[c.a] - vb);
+      const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
+      const double un = c.n.dot(sb_.m[c.a].v - vb);
       if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
         SphereContact ic = c;
         std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
@@ -571,7 +568,7 @@ void World::impactStage() {
     bool bodies_hit = false;
     for (std::uint32_t i = 0; i < body_contacts_.size(); ++i) {
       const BodyContact& c = body_contacts_[i];
-      const double un = c.n.dot(sb_.v[c.a] - sb_.v[c.b]) + c.ang_a[0].dot(sb_.w[c.a]) - c.ang_b[0].dot(sb_.w[c.b]);
+      const double un = c.n.dot(sb_.m[c.a].v - sb_.m[c.b].v) + c.ang_a[0].dot(sb_.m[c.a].w) - c.ang_b[0].dot(sb_.m[c.b].w);
       if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
         BodyContact ic = c;
         std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
@@ -620,11 +617,11 @@ void World::impactStage() {
 void World::spookRhs() {
   // Upsilon G v with v the velocity after the impact stage, before forces.
   for (auto& c : sphere_contacts_) {
-    const Vec3 vb = c.b_particle ? sb_.v[c.b] : c.ub;
-    c.rhs_n += c.upsilon * c.n.dot(sb_.v[c.a] - vb);
+    const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
+    c.rhs_n += c.upsilon * c.n.dot(sb_.m[c.a].v - vb);
   }
   for (auto& c : body_contacts_) {
-    const double un = c.n.dot(sb_.v[c.a] - sb_.v[c.b]) + c.ang_a[0].dot(sb_.w[c.a]) - c.ang_b[0].dot(sb_.w[c.b]);
+    const double un = c.n.dot(sb_.m[c.a].v - sb_.m[c.b].v) + c.ang_a[0].dot(sb_.m[c.a].w) - c.ang_b[0].dot(sb_.m[c.b].w);
     c.rhs_n += c.upsilon * un;
   }
   for (auto& r : joint_rows_) r.rhs += r.upsilon * r.velocity(sb_);
@@ -635,17 +632,17 @@ void World::applyForces() {
   const Vec3 dvg = h * settings_.gravity;
   const std::size_t np = particles_.size();
   for (std::size_t i = 0; i < np; ++i) {
-    if (sb_.movable[i]) sb_.v[i] += dvg;
+    if (sb_.movable[i]) sb_.m[i].v += dvg;
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     Body& body = bodies_[b];
     if (!body.dynamic()) continue;
     const std::size_t e = np + b;
     if (!body.shaft) {
-      sb_.v[e] += h * body.force / body.mass;
-      if (body.gravity) sb_.v[e] += dvg;
+      sb_.m[e].v += h * body.force / body.mass;
+      if (body.gravity) sb_.m[e].v += dvg;
     }
-    Vec3 w = sb_.w[e] + h * (sb_.inv_inertia_body[b] * body.torque);
+    Vec3 w = sb_.m[e].w + h * (sb_.inv_inertia_body[b] * body.torque);
     if (!body.shaft) {
       // Gyroscopic torque -w x (I w), integrated implicitly with one Newton
       // step in the body frame (Catto, "Numerical Methods", GDC 2015): stable
@@ -658,7 +655,7 @@ void World::applyForces() {
       const Mat3 jac = I + h * (skew(wb) * I - skew(I * wb));
       w = r * (wb - jac.partialPivLu().solve(f));
     }
-    sb_.w[e] = w;
+    sb_.m[e].w = w;
   }
 }
 
@@ -719,9 +716,22 @@ void World::solveMain() {
     c.color = static_cast<std::uint16_t>(color);
     ++color_count_[color];
   }
+  // Colours too small to be worth a barrier join the serial tail. The
+  // threshold is a constant, so the order does not depend on threads.
+  constexpr std::uint32_t kMinParallelColor = 256;
+  bool small[64];
   int ncolors = 0;
-  for (int k = 0; k < 64; ++k)
-    if (color_count_[k]) ncolors = k + 1;
+  for (int k = 0; k < 64; ++k) {
+    small[k] = color_count_[k] < kMinParallelColor;
+    if (!small[k]) ncolors = k + 1;
+  }
+  for (auto& c : sphere_contacts_) {
+    if (c.color < 64 && small[c.color]) {
+      --color_count_[c.color];
+      ++color_count_[64];
+      c.color = 64;
+    }
+  }
   problem_.color_begin.assign(ncolors + 1, 0);
   for (int k = 0; k < ncolors; ++k) problem_.color_begin[k + 1] = problem_.color_begin[k] + color_count_[k];
   problem_.serial_begin = ncolors ? problem_.color_begin[ncolors] : 0;
@@ -753,9 +763,9 @@ void World::integrate() {
   const double h = settings_.h;
   const std::size_t np = particles_.size();
   for (std::size_t i = 0; i < np; ++i) {
-    particles_.v[i] = sb_.v[i];
-    particles_.w[i] = sb_.w[i];
-    particles_.x[i] += h * sb_.v[i];
+    particles_.v[i] = sb_.m[i].v;
+    particles_.w[i] = sb_.m[i].w;
+    particles_.x[i] += h * sb_.m[i].v;
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     Body& body = bodies_[b];
@@ -763,8 +773,8 @@ void World::integrate() {
     body.torque.setZero();
     if (body.motion == MotionType::Static) continue;
     if (body.dynamic()) {
-      body.v = body.shaft ? Vec3::Zero() : sb_.v[np + b];
-      body.w = sb_.w[np + b];
+      body.v = body.shaft ? Vec3::Zero() : sb_.m[np + b].v;
+      body.w = sb_.m[np + b].w;
     }
     body.pose.pos += h * body.v;
     const Vec3 half = 0.5 * h * body.w;

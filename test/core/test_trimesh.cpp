@@ -266,6 +266,25 @@ TEST_F(TriMeshCubeTest, CentreExactlyOnFaceUsesTriangleNormal) {
   EXPECT_TRUE(vecNear(c[0].normal, pose.rot * Vec3(1, 0, 0), 1e-12));
 }
 
+TEST_F(TriMeshCubeTest, CentreExactlyOnConvexEdgeKeepsBothFaceNormals) {
+  // No offset direction exists, so each face contributes its own normal;
+  // the two are distinct constraints, not duplicates to merge.
+  ContactPoint c[8];
+  ASSERT_EQ(collide(Vec3(0.4, 1.0, 1.0), 0.1, 0.0, c, 8), 2);
+  EXPECT_NEAR(c[0].depth, 0.1, 1e-12);
+  EXPECT_NEAR(c[1].depth, 0.1, 1e-12);
+  const Vec3 n0 = pose.rot.conjugate() * c[0].normal, n1 = pose.rot.conjugate() * c[1].normal;
+  EXPECT_TRUE(vecNear(n0 + n1, Vec3(0, 1, 1), 1e-12)) << n0.transpose() << " / " << n1.transpose();
+}
+
+TEST_F(TriMeshCubeTest, CentreExactlyOnVertexGivesOneContactPerFace) {
+  ContactPoint c[8];
+  ASSERT_EQ(collide(Vec3(1, 1, 1), 0.1, 0.0, c, 8), 3);
+  Vec3 sum = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) sum += pose.rot.conjugate() * c[i].normal;
+  EXPECT_TRUE(vecNear(sum, Vec3(1, 1, 1), 1e-12));
+}
+
 TEST_F(TriMeshCubeTest, ResultIsCappedAtMaxOutDeepestFirst) {
   // Near the vertex but inside the cube: three faces are each reached as
   // faces, at depths 0.1 + 0.05, 0.1 + 0.02, 0.1 + 0.08 (two-sided mesh).
@@ -318,24 +337,44 @@ TEST(TriMeshFloor, SphereAnywhereOnFlatFloorGetsOneVerticalContact) {
   }
 }
 
-TEST(TriMeshFloor, SphereAtAnyOffsetFromInternalEdgeGetsOneContact) {
-  // The ghost from the neighbour across an edge is only ~L^2/(2h) further
-  // away than the true contact at lateral offset L; no offset may leave it.
-  const TriMesh floor = floorGrid(20, 0.1);
+// Same grid, shifted: coordinates near 1000 make rounding (and hence the
+// point-coincidence tolerance) a thousand times coarser.
+TriMesh shiftedFloorGrid(int n, double cell, const Vec3& origin) {
+  const TriMesh base = floorGrid(n, cell);
+  std::vector<double> v = base.vertices();
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] += origin[static_cast<int>(i % 3)];
+  return TriMesh(v, base.indices());
+}
+
+TEST(TriMeshFloor, SphereAtAnyOffsetFromInternalEdgeOrVertexGetsOneContact) {
+  // At lateral offset L from an internal edge the neighbour's ghost is only
+  // ~L^2/(2h) further away than the true contact, and a few tolerances off a
+  // vertex the fan's closest points form a chain of near-coincident points:
+  // no offset, height, radius or coordinate magnitude may leave a second
+  // contact.
   const Pose pose = skewedPose();
-  const double r = 0.1, h = 0.095;
   const Vec3 diagonal_dir = Vec3(1, -1, 0).normalized();  // across the x == y diagonal
-  for (double offset : {3e-2, 1e-3, 1e-5, 3e-7, 1e-8, 1e-10, 1e-13, 0.0, -1e-9, -1e-6}) {
-    // Across the grid line x = 0.7, across a cell diagonal, and off a vertex.
-    const Vec3 centres[] = {Vec3(0.7 + offset, 0.83, h),
-                            Vec3(Vec3(0.75, 0.75, h) + offset * diagonal_dir),
-                            Vec3(0.8 + offset, 0.8 + 0.5 * offset, h)};
-    for (const Vec3& local : centres) {
-      ContactPoint c[8];
-      ASSERT_EQ(floor.collideSphere(pose.apply(local), r, pose, 0.01, c, 8), 1)
-          << "local centre " << local.transpose() << ", offset " << offset;
-      EXPECT_NEAR(c[0].depth, r - h, 1e-12);
-      EXPECT_TRUE(vecNear(c[0].normal, pose.rot * Vec3::UnitZ(), 1e-6));
+  for (const Vec3& origin : {Vec3(0, 0, 0), Vec3(1000, -500, 20)}) {
+    const TriMesh floor = shiftedFloorGrid(20, 0.1, origin);
+    for (double r : {0.1, 1.0}) {
+      for (double h : {0.95 * r, 0.3 * r, 1e-6, 1e-7}) {
+        for (double offset : {3e-2, 1e-3, 1e-5, 3e-7, 1e-8, 3e-9, 1.3e-9, 1e-10, 1e-13, 0.0,
+                              -2e-9, -1e-6}) {
+          // Across the grid line x = 0.7, across a cell diagonal, off a vertex.
+          const Vec3 centres[] = {Vec3(0.7 + offset, 0.83, h),
+                                  Vec3(Vec3(0.75, 0.75, h) + offset * diagonal_dir),
+                                  Vec3(0.8 + offset, 0.8 + 2.5 * offset, h)};
+          for (const Vec3& centre : centres) {
+            const Vec3 local = origin + centre;
+            ContactPoint c[8];
+            ASSERT_EQ(floor.collideSphere(pose.apply(local), r, pose, 0.1 * r, c, 8), 1)
+                << "centre " << centre.transpose() << " + origin " << origin.transpose()
+                << ", r " << r << ", offset " << offset;
+            EXPECT_NEAR(c[0].depth, r - h, 1e-9);
+            EXPECT_TRUE(vecNear(c[0].normal, pose.rot * Vec3::UnitZ(), 1e-6));
+          }
+        }
+      }
     }
   }
 }

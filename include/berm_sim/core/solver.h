@@ -16,21 +16,27 @@
 
 namespace berm_sim {
 
-/// Velocities and inverse masses of all entities, (n x 1) each.
+/// Velocity and inverse mass of one entity, packed into one 64-byte cache
+/// line: a contact update touches exactly one line per particle.
+struct alignas(64) EntityMotion {
+  Vec3 v = Vec3::Zero();     // linear velocity [m/s]
+  double inv_mass = 0.0;     // [1/kg]; 0 = not moved by impulses
+  Vec3 w = Vec3::Zero();     // angular velocity [rad/s]
+  double inv_inertia = 0.0;  // particles: scalar [1/(kg m^2)]; bodies: 0 (see inv_inertia_body)
+};
+
+/// Velocities and inverse masses of all entities.
 struct SolverBodies {
   std::uint32_t num_particles = 0;
-  std::vector<Vec3> v;          // linear velocity [m/s]
-  std::vector<Vec3> w;          // angular velocity [rad/s]
-  std::vector<double> inv_mass; // [1/kg]; 0 = not moved by impulses
-  std::vector<double> inv_inertia;  // particles: scalar [1/(kg m^2)]
-  std::vector<Mat3> inv_inertia_body;  // (nb) bodies: world tensor
-  std::vector<std::uint8_t> movable;   // 1 if impulses change the entity
+  std::vector<EntityMotion> m;         // (n) all entities
+  std::vector<Mat3> inv_inertia_body;  // (nb) bodies: world inverse inertia tensor
+  std::vector<std::uint8_t> movable;   // (n) 1 if impulses change the entity
 
-  std::size_t size() const { return v.size(); }
+  std::size_t size() const { return m.size(); }
   bool isParticle(std::uint32_t e) const { return e < num_particles; }
   /// Inverse inertia times a vector, for either kind of entity.
   Vec3 invInertiaTimes(std::uint32_t e, const Vec3& x) const {
-    return isParticle(e) ? Vec3(inv_inertia[e] * x) : Vec3(inv_inertia_body[e - num_particles] * x);
+    return isParticle(e) ? Vec3(m[e].inv_inertia * x) : Vec3(inv_inertia_body[e - num_particles] * x);
   }
 };
 
@@ -89,13 +95,13 @@ struct JointRow {
   std::uint8_t row_in_joint = 0;
 
   double velocity(const SolverBodies& s) const {
-    return la.dot(s.v[a]) + aa.dot(s.w[a]) + lb.dot(s.v[b]) + ab.dot(s.w[b]);
+    return la.dot(s.m[a].v) + aa.dot(s.m[a].w) + lb.dot(s.m[b].v) + ab.dot(s.m[b].w);
   }
   void apply(SolverBodies& s, double dl) const {
-    s.v[a] += dl * ma_l;
-    s.w[a] += dl * ma_a;
-    s.v[b] += dl * mb_l;
-    s.w[b] += dl * mb_a;
+    s.m[a].v += dl * ma_l;
+    s.m[a].w += dl * ma_a;
+    s.m[b].v += dl * mb_l;
+    s.m[b].w += dl * mb_a;
   }
 };
 
