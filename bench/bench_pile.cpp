@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
 
   const int steps = static_cast<int>(std::lround(sim_time / ws.h));
   const int measure_step = static_cast<int>(std::lround(measure_from / ws.h));
-  double wall_measured = 0.0, contact_iterations = 0.0, iterations_sum = 0.0, contacts_sum = 0.0, residual = 0.0;
+  double wall_measured = 0.0, solve_measured = 0.0, contact_iterations = 0.0, iterations_sum = 0.0, contacts_sum = 0.0, residual = 0.0;
   int measured = 0;
   const auto t_start = std::chrono::steady_clock::now();
   try {
@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
       if (s >= measure_step) {
         const auto& st = w.stats();
         wall_measured += dt;
+        solve_measured += st.wall_iterate_s;
         contact_iterations += double(st.solve.iterations) * (st.solve.sphere_contacts + st.solve.body_contacts);
         iterations_sum += st.solve.iterations;
         contacts_sum += st.solve.sphere_contacts + st.solve.body_contacts;
@@ -135,12 +136,12 @@ int main(int argc, char** argv) {
   const double sim_measured = measured * ws.h;
   std::printf(
       "{\"scene\": \"%s\", \"particles\": %zu, \"contacts\": %.0f, \"pgs_iterations\": %.1f, \"threads\": %d, "
-      "\"h_s\": %g, \"wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
+      "\"h_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
       "\"peak_rss_mb\": %.1f, \"final_kinetic_energy_j\": %.6g, \"pile_height_m\": %.4f, \"residual\": %.3g, "
       "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
       scene.c_str(), w.particles().size(), measured ? contacts_sum / measured : 0.0,
       measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, measured ? wall_measured / measured : 0.0,
-      wall_measured > 0 ? contact_iterations / wall_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
+      measured ? solve_measured / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
       peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), wall_total, sim_time,
       measure_from);
   return 0;

@@ -213,12 +213,23 @@ void World::collideParticlePairs() {
   const double grid_margin = margin(rmax);
   grid_.build(particles_.x, particles_.radius, grid_margin, settings_.grid_cell, settings_.threads);
   grid_.findPairs(particles_.x, particles_.radius, grid_margin, pairs_, settings_.threads);
-  ContactPoint cp;
-  for (const auto& [i, j] : pairs_) {
+  // Contacts are made in parallel into one slot per candidate pair, then
+  // compacted in pair order: the list is the same for any thread count.
+  const std::int64_t npairs = static_cast<std::int64_t>(pairs_.size());
+  sphere_scratch_.resize(npairs);
+  pair_valid_.assign(npairs, 0);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npairs > 4096)
+  for (std::int64_t k = 0; k < npairs; ++k) {
+    const auto [i, j] = pairs_[k];
     if (!sb_.movable[i] && !sb_.movable[j]) continue;
     const double ri = particles_.radius[i], rj = particles_.radius[j];
+    ContactPoint cp;
     if (!collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj, margin(std::min(ri, rj)), &cp)) continue;
-    addSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj);
+    makeSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj, sphere_scratch_[k]);
+    pair_valid_[k] = 1;
+  }
+  for (std::int64_t k = 0; k < npairs; ++k) {
+    if (pair_valid_[k]) sphere_contacts_.push_back(sphere_scratch_[k]);
   }
 }
 
@@ -245,7 +256,8 @@ void World::collideParticleShapes() {
           addBodyContact(i, eb, key, cps[k], materials_.pair(particles_.material[i], shape.material),
                          rolling_radius, eff_d);
         } else {
-          addSphereContact(i, eb, false, s, k, cps[k], shape.material, 0.0);
+          sphere_contacts_.emplace_back();
+          makeSphereContact(i, eb, false, s, k, cps[k], shape.material, 0.0, sphere_contacts_.back());
         }
       }
     };
@@ -302,14 +314,17 @@ void World::collideBodyShapes() {
     poses[s] = bodies_[shapes_[s].body].pose * shapes_[s].local;
     bounds[s] = shapeBounds(shapes_[s], poses[s]);
   }
+  // Broad phase over the shapes: an AABB tree (planes have unbounded boxes
+  // and pair with everything). Pairs come sorted, so contacts keep an order.
+  shape_tree_.build(bounds);
+  shape_tree_.selfPairs(shape_pairs_);
   ContactPoint cps[8];
-  for (std::uint32_t s1 = 0; s1 < shapes_.size(); ++s1) {
-    for (std::uint32_t s2 = s1 + 1; s2 < shapes_.size(); ++s2) {
+  for (const auto& [s1, s2] : shape_pairs_) {
+    {
       const Shape *A = &shapes_[s1], *B = &shapes_[s2];
       if (A->body == B->body || !shapesInteract(*A, *B)) continue;
       if (!bodies_[A->body].dynamic() && !bodies_[B->body].dynamic()) continue;
       if (joined.count({std::min(A->body, B->body), std::max(A->body, B->body)})) continue;
-      if (!bounds[s1].overlaps(bounds[s2])) continue;
       std::uint32_t ia = s1, ib = s2;
       // Order the pair so that A is the "smaller" primitive (sphere < box <
       // cylinder < plane/mesh) as the narrow-phase functions expect.
@@ -384,10 +399,10 @@ void World::collideBodyShapes() {
   std::sort(first_bb, body_contacts_.end(), [](const BodyContact& x, const BodyContact& y) { return x.key < y.key; });
 }
 
-void World::addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle,
-                             std::uint32_t b_shape, int sub, const ContactPoint& cp,
-                             std::uint16_t mat_b, double rb_radius) {
-  SphereContact c;
+void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle,
+                              std::uint32_t b_shape, int sub, const ContactPoint& cp,
+                              std::uint16_t mat_b, double rb_radius, SphereContact& c) const {
+  c = SphereContact{};
   c.a = a;
   c.b = b_entity;
   c.b_particle = b_particle;
@@ -434,7 +449,6 @@ void World::addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_par
   c.rolling_bound = dr > 0.0 ? m.rolling * r_eff : 0.0;
   c.restitution = m.restitution;
   c.depth = cp.depth;
-  sphere_contacts_.push_back(c);
 }
 
 void World::addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key,
@@ -754,7 +768,9 @@ void World::solveMain() {
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;
   s.threads = settings_.threads;
+  const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
+  stats_.wall_iterate_s = seconds(t0, Clock::now());
 }
 
 // ------------------------------------------------------------- integrate ----

@@ -301,6 +301,12 @@ TEST(CollideCylinderPlane, StandingCylinderSpreadsFourPointsOnBottomRim) {
       EXPECT_NEAR(c[i].point.z(), -0.005, 1e-12);
       EXPECT_NEAR((c[i].point - Vec3(1, 2, -0.005)).norm(), 0.5, 1e-12);
       centroid += c[i].point / n;
+      // The spread is anchored on the body's x axis, so the points turn with
+      // the drum instead of sitting still while it spins.
+      const Vec3 body_x = rot * Vec3::UnitX();
+      const Vec3 from_axis = (c[i].point - Vec3(1, 2, -0.005)) / 0.5;
+      EXPECT_NEAR(std::abs(from_axis.dot(body_x)) + std::abs(from_axis.dot(rot * Vec3::UnitY())),
+                  1.0, 1e-9);
       for (int j = 0; j < i; ++j)
         EXPECT_GE((c[i].point - c[j].point).norm(), 0.5 * std::sqrt(2.0) - 1e-9);
     }

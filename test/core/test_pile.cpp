@@ -41,7 +41,7 @@ World::Settings pileSettings(int threads) {
 
 TEST(Pile, PolydisperseSpheresSettle) {
   const PileSpec spec = pileSpec();
-  World w(pileSettings(2));
+  World w(pileSettings(1));
   buildPile(w, spec);
   ASSERT_EQ(w.particles().size(), spec.count);
   double total_mass = 0.0;

@@ -26,6 +26,7 @@
 #include "berm_sim/core/material.h"
 #include "berm_sim/core/particles.h"
 #include "berm_sim/core/solver.h"
+#include "berm_sim/core/trimesh.h"
 
 namespace berm_sim {
 
@@ -51,7 +52,10 @@ struct StepStats {
   std::uint32_t warm_started = 0;
   double max_penetration = 0.0;  // [m]
   double kinetic_energy = 0.0;   // [J]
-  double wall_collide_s = 0.0, wall_solve_s = 0.0, wall_total_s = 0.0;
+  double wall_collide_s = 0.0;  // contact generation [s]
+  double wall_solve_s = 0.0;    // rows, impact stage, warm start and solve [s]
+  double wall_iterate_s = 0.0;  // the main solver's iterations alone [s]
+  double wall_total_s = 0.0;
 };
 
 class World {
@@ -133,8 +137,9 @@ class World {
   void storeImpulses();
   void checkState();
 
-  void addSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle, std::uint32_t b_shape,
-                        int sub, const ContactPoint& cp, std::uint16_t mat_b, double rb_eff);
+  void makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle, std::uint32_t b_shape,
+                         int sub, const ContactPoint& cp, std::uint16_t mat_b, double rb_radius,
+                         SphereContact& out) const;
   void addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key, const ContactPoint& cp,
                       const ContactMaterial& m, double rolling_radius, double eff_diameter);
   double margin(double r) const { return settings_.contact_margin + settings_.margin_per_radius * r; }
@@ -167,6 +172,9 @@ class World {
   std::vector<BodyContact> impact_body_contacts_;
   std::vector<JointRow> impact_rows_;
   std::vector<std::uint32_t> query_;
+  std::vector<std::uint8_t> pair_valid_;
+  AabbTree shape_tree_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
   std::vector<std::uint64_t> color_masks_;
   std::vector<std::uint32_t> color_count_;
   struct StoredImpulse {
