@@ -117,27 +117,30 @@ int collideSphereCylinder(const Vec3& c, double r, const Pose& cyl, double radiu
                           double half_height, double margin, ContactPoint* out) {
   const Vec3 p = cyl.applyInverse(c);
   const double rho = std::hypot(p.x(), p.y());
-  const bool within_radius = rho <= radius;
-  const bool within_height = std::abs(p.z()) <= half_height;
   const double cap_side = p.z() >= 0.0 ? 1.0 : -1.0;
+  // On the axis every radial direction is equally short; local +x is an
+  // arbitrary but reproducible choice.
+  const Vec3 radial =
+      rho > kTinyLength ? Vec3(p.x() / rho, p.y() / rho, 0.0) : Vec3(Vec3::UnitX());
 
-  if (!(within_radius && within_height)) {
-    // Centre outside the solid: clamp radially and axially. This single
-    // clamp covers the side (only rho clamped), the cap face (only z
-    // clamped) and the rim circle (both clamped).
-    Vec3 closest = p;
-    if (!within_radius) {
-      const double scale = radius / rho;  // rho > radius >= 0, so rho > 0
-      closest.x() *= scale;
-      closest.y() *= scale;
-    }
-    if (!within_height) closest.z() = cap_side * half_height;
-    const Vec3 d = p - closest;
-    const double dist = d.norm();  // > 0: p is strictly outside
-    return emitSphereContact(cyl, p, r, closest, d / dist, r - dist, margin, out);
+  // Gaps outside the mantle and beyond the cap: the centre is outside the
+  // solid when either is positive, and then the side (radial gap only), the
+  // cap face (axial gap only) or the rim circle (both) is closest. The
+  // normal is built from the gaps rather than from p minus its clamp, which
+  // would cancel to rounding noise for a centre an ulp outside the mantle.
+  const double radial_gap = std::max(rho - radius, 0.0);
+  const double axial_gap = std::max(std::abs(p.z()) - half_height, 0.0);
+  if (radial_gap > 0.0 || axial_gap > 0.0) {
+    const double dist = std::hypot(radial_gap, axial_gap);
+    const Vec3 n = (radial_gap / dist) * radial + Vec3(0.0, 0.0, cap_side * axial_gap / dist);
+    const Vec3 closest(radial_gap > 0.0 ? radius * radial.x() : p.x(),
+                       radial_gap > 0.0 ? radius * radial.y() : p.y(),
+                       axial_gap > 0.0 ? cap_side * half_height : p.z());
+    return emitSphereContact(cyl, p, r, closest, n, r - dist, margin, out);
   }
 
-  // Centre inside: exit through the nearer of the mantle and the cap.
+  // Centre inside (or on the surface): exit through the nearer of the
+  // mantle and the cap.
   const double room_side = radius - rho;
   const double room_cap = half_height - std::abs(p.z());
   if (room_cap <= room_side) {
@@ -145,10 +148,6 @@ int collideSphereCylinder(const Vec3& c, double r, const Pose& cyl, double radiu
     const Vec3 surface(p.x(), p.y(), cap_side * half_height);
     return emitSphereContact(cyl, p, r, surface, n, r + room_cap, margin, out);
   }
-  // On the axis every radial direction is equally short; local +x is an
-  // arbitrary but reproducible choice.
-  const Vec3 radial =
-      rho > kTinyLength ? Vec3(p.x() / rho, p.y() / rho, 0.0) : Vec3(Vec3::UnitX());
   const Vec3 surface(radius * radial.x(), radius * radial.y(), p.z());
   return emitSphereContact(cyl, p, r, surface, radial, r + room_side, margin, out);
 }

@@ -27,7 +27,8 @@ inline void projectDisc(double& x, double& y, double r) {
 
 }  // namespace
 
-double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
+// Inlined into the sweep: the call and its spills cost as much as the maths.
+__attribute__((always_inline)) inline double sphereContactKernel(SphereContact& c, SolverBodies& s, bool impact) {
   Vec3 va = s.m[c.a].v;
   Vec3 wa = s.m[c.a].w;
   const double ima = s.m[c.a].inv_mass;
@@ -55,7 +56,7 @@ double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
     c.lambda[0] = nl;
     va += (ima * dl) * c.n;
     vb -= (imb * dl) * c.n;
-    change = std::abs(dl) / c.inv_dn;
+    change = std::abs(dl) * c.dn;
   }
   const double ln = c.lambda[0];
 
@@ -79,7 +80,7 @@ double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
     wa += (iia * c.ra) * ang;
     vb -= imb * p;
     wb += (iib * c.rb) * ang;
-    change = std::max(change, std::max(std::abs(d1), std::abs(d2)) / c.inv_dt);
+    change = std::max(change, std::max(std::abs(d1), std::abs(d2)) * c.dt);
   }
 
   // Rolling and twisting rows on the relative angular velocity.
@@ -98,7 +99,7 @@ double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
     c.lambda[5] = l5;
     wa += iia * m;
     wb -= iib * m;
-    change = std::max(change, m.lpNorm<Eigen::Infinity>() / c.inv_dr);
+    change = std::max(change, m.cwiseAbs().maxCoeff() * c.dr);
   }
 
   if (ima > 0.0 || iia > 0.0) {
@@ -110,6 +111,10 @@ double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
     s.m[c.b].w = wb;
   }
   return change;
+}
+
+double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
+  return sphereContactKernel(c, s, impact);
 }
 
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
@@ -228,12 +233,12 @@ double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
       const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
 #pragma omp for schedule(static)
       for (std::int64_t i = begin; i < end; ++i) {
-        change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+        change = std::max(change, sphereContactKernel(cs[order[i]], s, impact));
       }
     }
   } else {
     for (std::int64_t i = 0; i < std::int64_t(p.serial_begin); ++i) {
-      change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+      change = std::max(change, sphereContactKernel(cs[order[i]], s, impact));
     }
   }
   for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {

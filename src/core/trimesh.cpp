@@ -97,8 +97,8 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
   const Vec3 cp = p - c;
   const double ab_cp = ab.dot(cp);
   const double ac_cp = ac.dot(cp);
-  // Signed areas (times 2|n|^2) of the sub-triangles opposite each vertex:
-  // they are the unnormalised barycentric coordinates of p's projection.
+  // Unnormalised barycentric coordinates of p's projection onto the plane
+  // (signed sub-triangle areas, scaled so that they sum to |ab x ac|^2).
   const double area_c = ab_ap * ac_bp - ab_bp * ac_ap;
   const double area_b = ab_cp * ac_ap - ab_ap * ac_cp;
   const double area_a = ab_bp * ac_cp - ab_cp * ac_bp;
@@ -193,7 +193,7 @@ TriMesh::TriMesh(std::vector<double> vertices, std::vector<std::uint32_t> indice
     const double longest2 =
         std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     const double twice_area = (b - a).cross(c - a).norm();
-    if (!(twice_area > 1e-12 * longest2) || longest2 == 0.0) {
+    if (!(twice_area > 1e-12 * longest2)) {
       throw std::invalid_argument("TriMesh: triangle " + std::to_string(t) + " (vertices " +
                                   std::to_string(indices_[3 * t]) + ", " +
                                   std::to_string(indices_[3 * t + 1]) + ", " +
@@ -382,9 +382,10 @@ int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double mar
       if (num_found < kMaxCandidates) {
         found[num_found++] = cand;
       } else {
-        // Keep the deepest: a ghost is only ever betrayed by a strictly
-        // closer candidate, which is then retained too, so the filtering
-        // below stays exact for everything kept.
+        // Keep the deepest: a ghost is only ever betrayed, and a duplicate
+        // only ever merged, by a candidate at least as close (up to
+        // rounding), which is then retained too, so the filtering below
+        // stays exact for everything kept.
         int shallowest = 0;
         for (int k = 1; k < num_found; ++k)
           if (found[k].dist > found[shallowest].dist) shallowest = k;
@@ -473,22 +474,23 @@ int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double mar
 
   // 3. One contact per cluster that has a non-ghost member (a cluster with a
   //    face member always has), represented by its deepest such member.
-  int representative[kMaxCandidates];
-  for (int i = 0; i < num_found; ++i) representative[i] = -1;
-  for (int i = num_found - 1; i >= 0; --i)
-    if (!ghost[i]) representative[root(i)] = i;
+  bool cluster_done[kMaxCandidates] = {};
+  bool chosen[kMaxCandidates] = {};
+  bool any_chosen = false;
+  for (int i = 0; i < num_found; ++i) {
+    if (ghost[i] || cluster_done[root(i)]) continue;
+    cluster_done[root(i)] = true;
+    chosen[i] = any_chosen = true;
+  }
   // The deepest candidate is the global minimum of the distance, a genuine
   // contact; only a pathological rounding loop in the ghost test could have
-  // dropped its whole cluster.
-  if (std::all_of(representative, representative + num_found, [](int x) { return x < 0; }))
-    representative[0] = 0;
+  // dropped every cluster.
+  if (!any_chosen) chosen[0] = true;
 
   int written = 0;
-  for (int c = 0; c < num_found && written < max_out; ++c) {
-    // Roots are the deepest member of their cluster, so walking roots in
-    // sorted order writes the contacts deepest first.
-    if (root(c) != c || representative[c] < 0) continue;
-    const SphereCandidate& ci = found[representative[c]];
+  for (int i = 0; i < num_found && written < max_out; ++i) {
+    if (!chosen[i]) continue;
+    const SphereCandidate& ci = found[i];
     const Vec3 sphere_surface = p - r * ci.normal;
     ContactPoint& contact = out[written++];
     contact.point = pose.apply(0.5 * (ci.closest + sphere_surface));
@@ -526,8 +528,11 @@ std::int32_t AabbTree::buildRange(std::uint32_t first, std::uint32_t count) {
     nodes_[index].count = count;
     return index;
   }
+  // Unbounded boxes (planes, given as +-inf) have no centre; a NaN key would
+  // break the strict weak ordering the median selection relies on.
   const std::uint32_t half = medianSplit(order_, first, count, [this](std::uint32_t id) {
-    return boxes_[id].center();
+    const Vec3 centre = boxes_[id].center();
+    return Vec3(centre.array().isNaN().select(0.0, centre.array()));
   });
   // Recursion depth is ~log2(count): median splits keep the tree balanced.
   const std::int32_t left = buildRange(first, half);

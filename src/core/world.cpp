@@ -216,7 +216,7 @@ void World::collideParticlePairs() {
   // Contacts are made in parallel into one slot per candidate pair, then
   // compacted in pair order: the list is the same for any thread count.
   const std::int64_t npairs = static_cast<std::int64_t>(pairs_.size());
-  sphere_scratch_.resize(npairs);
+  pair_slots_.resize(npairs);
   pair_valid_.assign(npairs, 0);
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npairs > 4096)
   for (std::int64_t k = 0; k < npairs; ++k) {
@@ -225,11 +225,11 @@ void World::collideParticlePairs() {
     const double ri = particles_.radius[i], rj = particles_.radius[j];
     ContactPoint cp;
     if (!collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj, margin(std::min(ri, rj)), &cp)) continue;
-    makeSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj, sphere_scratch_[k]);
+    makeSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj, pair_slots_[k]);
     pair_valid_[k] = 1;
   }
   for (std::int64_t k = 0; k < npairs; ++k) {
-    if (pair_valid_[k]) sphere_contacts_.push_back(sphere_scratch_[k]);
+    if (pair_valid_[k]) sphere_contacts_.push_back(pair_slots_[k]);
   }
 }
 
@@ -440,11 +440,14 @@ void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_pa
   const double dn = ima + imb;
   const double dt = ima + imb + c.ra * c.ra * iia + c.rb * c.rb * iib;
   const double dr = iia + iib;
-  c.inv_dn = 1.0 / (dn + c.sigma_n);
+  c.dn = dn + c.sigma_n;
+  c.inv_dn = 1.0 / c.dn;
   c.sigma_t = settings_.friction_regularization * dt;
-  c.inv_dt = dt > 0.0 ? 1.0 / (dt + c.sigma_t) : 0.0;
+  c.dt = dt + c.sigma_t;
+  c.inv_dt = dt > 0.0 ? 1.0 / c.dt : 0.0;
   c.sigma_r = settings_.friction_regularization * dr;
-  c.inv_dr = dr > 0.0 ? 1.0 / (dr + c.sigma_r) : 0.0;
+  c.dr = dr + c.sigma_r;
+  c.inv_dr = dr > 0.0 ? 1.0 / c.dr : 0.0;
   c.mu = m.friction;
   c.rolling_bound = dr > 0.0 ? m.rolling * r_eff : 0.0;
   c.restitution = m.restitution;
@@ -571,7 +574,8 @@ void World::impactStage() {
         SphereContact ic = c;
         std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
         ic.rhs_n = -c.restitution * un;
-        ic.inv_dn = 1.0 / (1.0 / c.inv_dn - c.sigma_n);  // Newton's law, no compliance
+        ic.dn = c.dn - c.sigma_n;  // Newton's law, no compliance
+        ic.inv_dn = 1.0 / ic.dn;
         ic.sigma_n = 0.0;
         impact_index_.push_back(i);
         sphere_scratch_.push_back(ic);

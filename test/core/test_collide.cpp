@@ -239,6 +239,30 @@ TEST_F(CollideSphereCylinderTest, CentreAtCentreOfFlatDiscExitsThroughCap) {
   expectContact(Vec3(0, 0, 0), 0.1, 0.0, Vec3(0, 0, 1), 0.35, Vec3(0, 0, 0.075));
 }
 
+TEST_F(CollideSphereCylinderTest, CentreOnMantleWithinRoundingIsAMantleContact) {
+  // Centres on the mantle, half of them nudged an ulp or two outside: the
+  // contact must be the mantle's, with a finite normal, whichever side of
+  // the clamp rounding puts them.
+  const Pose upright;  // exact local coordinates
+  int outside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double angle = 0.001 + k * (2.0 * kPi / 2000.0);
+    const Vec3 radial(std::cos(angle), std::sin(angle), 0.0);
+    Vec3 centre = 0.5 * radial + Vec3(0, 0, 0.2);
+    if (k % 2) {
+      for (int nudge = 0; nudge < 8 && std::hypot(centre.x(), centre.y()) <= 0.5; ++nudge)
+        centre.x() = std::nextafter(centre.x(), centre.x() > 0 ? 1.0 : -1.0);
+      if (std::hypot(centre.x(), centre.y()) > 0.5) ++outside;
+    }
+    ContactPoint c;
+    ASSERT_EQ(collideSphereCylinder(centre, 0.1, upright, 0.5, 1.0, 0.0, &c), 1) << k;
+    ASSERT_TRUE(c.normal.allFinite()) << k;
+    EXPECT_NEAR(c.depth, 0.1, 1e-12) << k;
+    EXPECT_TRUE(vecNear(c.normal, radial, 1e-9)) << k;
+  }
+  EXPECT_GT(outside, 500);
+}
+
 TEST_F(CollideSphereCylinderTest, MarginAndMiss) {
   expectContact(Vec3(0, 0, 1.42), 0.4, 0.05, Vec3(0, 0, 1), -0.02, Vec3(0, 0, 1.01));
   EXPECT_EQ(count(Vec3(0, 0, 1.42), 0.4, 0.01), 0);

@@ -214,9 +214,9 @@ class TriMeshCubeTest : public ::testing::Test {
   }
   void expectSingleContact(const Vec3& centre_local, double r, const Vec3& closest_local,
                            int min_triangles) {
-    ASSERT_GE(trianglesWithinReach(centre_local, r + margin), min_triangles);
+    ASSERT_GE(trianglesWithinReach(centre_local, r + resting_margin), min_triangles);
     ContactPoint c[8];
-    ASSERT_EQ(collide(centre_local, r, margin, c, 8), 1);
+    ASSERT_EQ(collide(centre_local, r, resting_margin, c, 8), 1);
     const Vec3 offset = centre_local - closest_local;
     const Vec3 n = offset.normalized();
     EXPECT_NEAR(c[0].depth, r - offset.norm(), 1e-12);
@@ -227,7 +227,7 @@ class TriMeshCubeTest : public ::testing::Test {
 
   TriMesh cube = unitCube();
   Pose pose = skewedPose();
-  double margin = 0.02;
+  double resting_margin = 0.02;  // for expectSingleContact
 };
 
 TEST_F(TriMeshCubeTest, SphereOnFaceDiagonalMergesTheFacesTwoTriangles) {
@@ -286,8 +286,9 @@ TEST_F(TriMeshCubeTest, CentreExactlyOnVertexGivesOneContactPerFace) {
 }
 
 TEST_F(TriMeshCubeTest, ResultIsCappedAtMaxOutDeepestFirst) {
-  // Near the vertex but inside the cube: three faces are each reached as
-  // faces, at depths 0.1 + 0.05, 0.1 + 0.02, 0.1 + 0.08 (two-sided mesh).
+  // Inside the cube near a corner, 0.05 / 0.02 / 0.08 from the +x / +y / +z
+  // faces. The mesh is two-sided, so each face pushes the centre away from
+  // itself, i.e. inwards.
   ContactPoint c[8];
   const Vec3 centre(0.95, 0.98, 0.92);
   ASSERT_EQ(collide(centre, 0.1, 0.0, c, 8), 3);
@@ -552,6 +553,27 @@ TEST(AabbTreeTest, SelfPairsEqualBruteForceOn200RandomBoxes) {
     ASSERT_GT(expected.size(), 50u);
     EXPECT_EQ(got, expected) << "seed " << seed;
   }
+}
+
+TEST(AabbTreeTest, UnboundedBoxesPairWithEverything) {
+  // Planes enter the broad phase as unbounded boxes, written either as
+  // +-infinity or as huge finite values.
+  std::vector<Aabb> boxes = randomBoxes(60, 41);
+  const double inf = std::numeric_limits<double>::infinity();
+  boxes[5] = Aabb{Vec3::Constant(-inf), Vec3::Constant(inf)};
+  boxes[30] = Aabb{Vec3::Constant(-1e300), Vec3::Constant(1e300)};
+  boxes[44] = Aabb{Vec3(-inf, -inf, -inf), Vec3(inf, inf, 0.5)};  // a half-space
+  AabbTree tree;
+  tree.build(boxes);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> got, expected;
+  tree.selfPairs(got);
+  for (std::uint32_t i = 0; i < boxes.size(); ++i)
+    for (std::uint32_t j = i + 1; j < boxes.size(); ++j)
+      if (boxes[i].overlaps(boxes[j])) expected.emplace_back(i, j);
+  EXPECT_EQ(got, expected);
+  std::vector<std::uint32_t> ids;
+  tree.query(Aabb{Vec3::Constant(20), Vec3::Constant(21)}, ids);
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{5, 30}));
 }
 
 TEST(AabbTreeTest, CoincidentBoxesAndRebuild) {

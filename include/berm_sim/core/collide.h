@@ -41,10 +41,10 @@ int collideSphereBox(const Vec3& c, double r, const Pose& box, const Vec3& half_
 int collideSphereCylinder(const Vec3& c, double r, const Pose& cyl, double radius,
                           double half_height, double margin, ContactPoint* out);
 /// Cylinder (A) on a plane (B): up to 4 points on the rim (2 when the axis is
-/// parallel to the plane, 1 on an edge, 4 when standing flat).
+/// parallel to the plane, 1 on an edge, 4 when standing flat), deepest first.
 int collideCylinderPlane(const Pose& cyl, double radius, double half_height,
                          const PlaneGeom& plane, double margin, ContactPoint out[4]);
-/// Box (A) on a plane (B): up to 8 vertex contacts.
+/// Box (A) on a plane (B): up to 8 vertex contacts, in vertex order.
 int collideBoxPlane(const Pose& box, const Vec3& half_extents, const PlaneGeom& plane,
                     double margin, ContactPoint out[8]);
 

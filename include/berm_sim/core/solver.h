@@ -49,7 +49,7 @@ struct SphereContact {
   std::uint8_t b_particle = 0;
   std::uint8_t impacting = 0;
   std::uint16_t color = 0;
-  Vec3 n, t1, t2;
+  Vec3 n = Vec3::UnitZ(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
   double ra = 0.0, rb = 0.0;     // centre-to-contact distances [m]
   Vec3 ub = Vec3::Zero();        // non-particle b: velocity at the contact point
   Vec3 wb = Vec3::Zero();        // non-particle b: angular velocity
@@ -57,6 +57,7 @@ struct SphereContact {
   double sigma_n = 0.0;          // SPOOK regularisation of the normal row
   double upsilon = 0.0;          // SPOOK Upsilon of the normal row
   double inv_dn = 0.0, inv_dt = 0.0, inv_dr = 0.0;  // 1 / (diag + Sigma)
+  double dn = 0.0, dt = 0.0, dr = 0.0;              // diag + Sigma (residual scale)
   double sigma_t = 0.0, sigma_r = 0.0;
   double mu = 0.0;               // surface friction
   double rolling_bound = 0.0;    // mu_r * r_eff [m]
@@ -70,7 +71,7 @@ struct SphereContact {
 struct BodyContact {
   std::uint32_t a = 0, b = 0;
   std::uint8_t impacting = 0;
-  Vec3 n, t1, t2;
+  Vec3 n = Vec3::UnitZ(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
   Vec3 ra, rb;                   // lever arms from the centres of mass [m]
   Vec3 ang_a[6], ang_b[6];       // angular Jacobian of each row on a (+) and b (-)
   Vec3 resp_a[6], resp_b[6];     // M^-1 angular response: invI * ang

@@ -21,7 +21,8 @@ class TriMesh {
   TriMesh() = default;
   /// vertices: (nv x 3) flat xyz; indices: (nt x 3) flat vertex indices.
   /// Throws std::invalid_argument naming the problem for out-of-range
-  /// indices, non-finite vertices or degenerate (zero-area) triangles.
+  /// indices, non-finite vertices, degenerate (zero-area) triangles or an
+  /// array length that is not a multiple of 3.
   TriMesh(std::vector<double> vertices, std::vector<std::uint32_t> indices);
 
   std::size_t numVertices() const { return vertices_.size() / 3; }
@@ -34,10 +35,16 @@ class TriMesh {
   /// Sphere (A, world centre c, radius r) against this mesh (B) placed at
   /// `pose`. Writes at most max_out contacts (deepest first) and returns how
   /// many. Normals point from the mesh towards the sphere.
+  /// Triangles are two-sided (the normal follows the centre's side); a
+  /// centre on the surface takes the triangle's winding normal. Reports
+  /// features closer than r + margin; edge/vertex contacts that are no local
+  /// minimum of the distance (a neighbour sharing the feature is closer) are
+  /// dropped. At most 64 triangles are considered per call (the deepest).
   int collideSphere(const Vec3& c, double r, const Pose& pose, double margin, ContactPoint* out,
                     int max_out) const;
 
-  /// Indices of triangles whose bounds overlap the local-frame box `q`.
+  /// Indices of triangles whose bounds overlap the local-frame box `q`
+  /// (replaces `result`'s contents; sorted ascending).
   void queryTriangles(const Aabb& q, std::vector<std::uint32_t>& result) const;
 
  private:
@@ -69,7 +76,7 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 class AabbTree {
  public:
   /// Rebuilds the tree over `boxes` (id = index in the vector), top-down
-  /// median split on the longest axis.
+  /// median split on the longest axis. Empty (invalid) boxes never match.
   void build(const std::vector<Aabb>& boxes);
   void query(const Aabb& q, std::vector<std::uint32_t>& ids) const;
   /// All overlapping pairs (i < j), sorted.

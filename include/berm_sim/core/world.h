@@ -173,6 +173,7 @@ class World {
   std::vector<JointRow> impact_rows_;
   std::vector<std::uint32_t> query_;
   std::vector<std::uint8_t> pair_valid_;
+  std::vector<SphereContact> pair_slots_;  // one per candidate pair, never shrunk
   AabbTree shape_tree_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
   std::vector<std::uint64_t> color_masks_;
