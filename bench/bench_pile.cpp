@@ -2,6 +2,7 @@
 // Prints one line of JSON; see scripts/bench for the standard scenes.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "berm_sim/core/pile_scene.h"
+#include "berm_sim/core/spook.h"
 
 using namespace berm_sim;
 
@@ -101,6 +103,7 @@ int main(int argc, char** argv) {
 
   const int steps = static_cast<int>(std::lround(sim_time / ws.h));
   const int measure_step = static_cast<int>(std::lround(measure_from / ws.h));
+  double vmax = 0.0;  // largest particle speed in the measured phase [m/s]
   double wall_measured = 0.0, solve_measured = 0.0, contact_iterations = 0.0, iterations_sum = 0.0, contacts_sum = 0.0, residual = 0.0;
   int measured = 0;
   const auto t_start = std::chrono::steady_clock::now();
@@ -117,6 +120,7 @@ int main(int argc, char** argv) {
         iterations_sum += st.solve.iterations;
         contacts_sum += st.solve.sphere_contacts + st.solve.body_contacts;
         residual = std::max(residual, st.solve.residual);
+        for (const Vec3& v : w.particles().v) vmax = std::max(vmax, v.norm());
         ++measured;
       }
       if (s % 20 == 0 && std::getenv("BENCH_TRACE")) {
@@ -138,11 +142,12 @@ int main(int argc, char** argv) {
       "{\"scene\": \"%s\", \"particles\": %zu, \"contacts\": %.0f, \"pgs_iterations\": %.1f, \"threads\": %d, "
       "\"h_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
       "\"peak_rss_mb\": %.1f, \"final_kinetic_energy_j\": %.6g, \"pile_height_m\": %.4f, \"residual\": %.3g, "
-      "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
+      "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"max_speed_m_s\": %.3g, \"h_limit_s\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
       scene.c_str(), w.particles().size(), measured ? contacts_sum / measured : 0.0,
       measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, measured ? wall_measured / measured : 0.0,
       measured ? solve_measured / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
-      peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), wall_total, sim_time,
+      peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), vmax,
+      ndemMaxTimeStep(*std::min_element(w.particles().radius.begin(), w.particles().radius.end()) * 2.0, vmax), wall_total, sim_time,
       measure_from);
   return 0;
 }

@@ -1,6 +1,8 @@
 // SPOOK coefficients (Lacoursiere 2007) against their continuous limits.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "berm_sim/core/spook.h"
 
 using berm_sim::SpookCoefficients;
@@ -29,4 +31,11 @@ TEST(Spook, IdealConstraintLimits) {
   const auto t = SpookCoefficients::make(0.0, 0.02, 0.01);
   EXPECT_NEAR(t.a, 4.0 / 0.09, 1e-9);
   EXPECT_NEAR(t.upsilon, 1.0 / 9.0, 1e-12);
+}
+
+TEST(Spook, NdemTimeStepLimits) {
+  // d_min = 0.06 m, eps_tol = 0.02: 1.2e-3 s at 1 m/s; gravity bound
+  // sqrt(2 * 0.02 * 0.06 / 9.81) = 0.01564 s governs slow contacts.
+  EXPECT_NEAR(berm_sim::ndemMaxTimeStep(0.06, 1.0), 1.2e-3, 1e-12);
+  EXPECT_NEAR(berm_sim::ndemMaxTimeStep(0.06, 0.01), std::sqrt(2 * 0.02 * 0.06 / 9.81), 1e-12);
 }

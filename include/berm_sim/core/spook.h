@@ -31,3 +31,20 @@ struct SpookCoefficients {
 };
 
 }  // namespace berm_sim
+
+#include <algorithm>
+#include <cmath>
+
+namespace berm_sim {
+
+/// Largest NDEM time step of model.md section 1 (Servin et al. 2014):
+/// h < eps_tol d_min / v_n (a contact must not close by more than eps_tol of
+/// the smallest diameter in one step) and h < sqrt(2 eps_tol d_min / g) (nor
+/// under gravity alone). d_min [m], v_n characteristic normal contact
+/// velocity [m/s], eps_tol typically 0.01-0.05.
+inline double ndemMaxTimeStep(double d_min, double v_n, double eps_tol = 0.02, double g = 9.81) {
+  const double by_speed = v_n > 0.0 ? eps_tol * d_min / v_n : 1e300;
+  return std::min(by_speed, std::sqrt(2.0 * eps_tol * d_min / g));
+}
+
+}  // namespace berm_sim
