@@ -39,6 +39,8 @@ target_include_directories(berm_sim_core PUBLIC
 target_link_libraries(berm_sim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_compile_options(berm_sim_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 set_target_properties(berm_sim_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The PGS kernels are the hot loop: -O3 measured ~4 % faster there (bench_pile).
+set_source_files_properties(src/core/solver_pgs.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
 
 # ----------------------------------------------------------- programs ----
 add_executable(berm_sim_core_demo src/programs/core_demo.cpp)

@@ -28,7 +28,8 @@ inline void projectDisc(double& x, double& y, double r) {
 }  // namespace
 
 // Inlined into the sweep: the call and its spills cost as much as the maths.
-__attribute__((always_inline)) inline double sphereContactKernel(SphereContact& c, SolverBodies& s, bool impact) {
+template <bool impact>
+__attribute__((always_inline)) inline double sphereContactKernel(SphereContact& c, SolverBodies& s) {
   Vec3 va = s.m[c.a].v;
   Vec3 wa = s.m[c.a].w;
   const double ima = s.m[c.a].inv_mass;
@@ -114,7 +115,7 @@ __attribute__((always_inline)) inline double sphereContactKernel(SphereContact& 
 }
 
 double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
-  return sphereContactKernel(c, s, impact);
+  return impact ? sphereContactKernel<true>(c, s) : sphereContactKernel<false>(c, s);
 }
 
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
@@ -213,12 +214,15 @@ double solveJointRow(JointRow& r, SolverBodies& s) {
   return std::abs(nl - old) / r.inv_d;
 }
 
-double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
+namespace {
+
+template <bool impact>
+double sweepSphereContactsImpl(SolverProblem& p, int threads) {
   auto& cs = *p.sphere_contacts;
   SolverBodies& s = *p.bodies;
   double change = 0.0;
   if (p.order.empty()) {
-    for (auto& c : cs) change = std::max(change, solveSphereContact(c, s, impact));
+    for (auto& c : cs) change = std::max(change, sphereContactKernel<impact>(c, s));
     return change;
   }
   const std::uint32_t* order = p.order.data();
@@ -233,18 +237,24 @@ double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
       const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
 #pragma omp for schedule(static)
       for (std::int64_t i = begin; i < end; ++i) {
-        change = std::max(change, sphereContactKernel(cs[order[i]], s, impact));
+        change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
       }
     }
   } else {
     for (std::int64_t i = 0; i < std::int64_t(p.serial_begin); ++i) {
-      change = std::max(change, sphereContactKernel(cs[order[i]], s, impact));
+      change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
     }
   }
   for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {
-    change = std::max(change, solveSphereContact(cs[order[i]], s, impact));
+    change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
   }
   return change;
+}
+
+}  // namespace
+
+double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
+  return impact ? sweepSphereContactsImpl<true>(p, threads) : sweepSphereContactsImpl<false>(p, threads);
 }
 
 SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {

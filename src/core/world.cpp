@@ -763,10 +763,19 @@ void World::solveMain() {
       problem_.order[fill[k]++] = i;
     }
   }
+  // The sweeps stream through a copy laid out in colour order (sequential
+  // memory access); impulses are copied back to the key-ordered list after.
+  color_perm_.swap(problem_.order);
+  colored_contacts_.resize(nc);
+  problem_.order.resize(nc);
+  for (std::uint32_t i = 0; i < nc; ++i) {
+    colored_contacts_[i] = sphere_contacts_[color_perm_[i]];
+    problem_.order[i] = i;
+  }
   problem_.bodies = &sb_;
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
-  problem_.sphere_contacts = &sphere_contacts_;
+  problem_.sphere_contacts = &colored_contacts_;
   problem_.impact_stage = false;
   SolverSettings s;
   s.max_iterations = settings_.iterations;
@@ -775,6 +784,10 @@ void World::solveMain() {
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
+  for (std::uint32_t i = 0; i < nc; ++i) {
+    std::copy(std::begin(colored_contacts_[i].lambda), std::end(colored_contacts_[i].lambda),
+              std::begin(sphere_contacts_[color_perm_[i]].lambda));
+  }
 }
 
 // ------------------------------------------------------------- integrate ----

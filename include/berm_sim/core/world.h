@@ -173,7 +173,9 @@ class World {
   std::vector<JointRow> impact_rows_;
   std::vector<std::uint32_t> query_;
   std::vector<std::uint8_t> pair_valid_;
-  std::vector<SphereContact> pair_slots_;  // one per candidate pair, never shrunk
+  std::vector<SphereContact> pair_slots_;
+  std::vector<SphereContact> colored_contacts_;  // sphere contacts in colour order
+  std::vector<std::uint32_t> color_perm_;        // colored_contacts_[i] = sphere_contacts_[color_perm_[i]]  // one per candidate pair, never shrunk
   AabbTree shape_tree_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
   std::vector<std::uint64_t> color_masks_;
