@@ -21,7 +21,8 @@ namespace {
                "bench_pile: %s\n"
                "usage: bench_pile [--input FILE | --count N --seed S] [--box-side L] [--sim-time T]\n"
                "                  [--measure-from T0] [--threads K] [--h H] [--iterations I]\n"
-               "                  [--tolerance TOL] [--d-min D] [--d-max D] [--exponent K] [--scene NAME]\n",
+               "                  [--tolerance TOL] [--d-min D] [--d-max D] [--exponent K] [--scene NAME]\n"
+               "                  [--h-settled H]  (time step from --measure-from on)\n",
                why);
   std::exit(2);
 }
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   spec.box_side = 0.0;
   std::string input, scene = "pile";
   double sim_time = 1.5, measure_from = 1.0;
+  double h_settled = 0.0;  // time step from measure_from on; 0 = keep h
   World::Settings ws;
   ws.h = 1e-3;
   ws.iterations = 50;
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
     else if (a == "--measure-from") measure_from = num();
     else if (a == "--threads") ws.threads = static_cast<int>(num());
     else if (a == "--h") ws.h = num();
+    else if (a == "--h-settled") h_settled = num();
     else if (a == "--iterations") ws.iterations = static_cast<int>(num());
     else if (a == "--tolerance") ws.tolerance = num();
     else if (a == "--d-min") spec.d_min = num();
@@ -101,14 +104,19 @@ int main(int argc, char** argv) {
   if (spec.box_side <= 0.0) spec.box_side = 3.0 * std::sqrt(spec.count / 20000.0);
   buildPile(w, spec, diameters, centres);
 
-  const int steps = static_cast<int>(std::lround(sim_time / ws.h));
   const int measure_step = static_cast<int>(std::lround(measure_from / ws.h));
+  const double h_measure = h_settled > 0.0 ? h_settled : ws.h;
+  const int steps = measure_step + static_cast<int>(std::lround((sim_time - measure_from) / h_measure));
   double vmax = 0.0;  // largest particle speed in the measured phase [m/s]
   double wall_measured = 0.0, solve_measured = 0.0, contact_iterations = 0.0, iterations_sum = 0.0, contacts_sum = 0.0, residual = 0.0;
   int measured = 0;
+  double sim_measured = 0.0;
   const auto t_start = std::chrono::steady_clock::now();
   try {
     for (int s = 0; s < steps; ++s) {
+      // The settled phase may run at its own (NDEM-limited) step; SPOOK
+      // coefficients are rebuilt from h every step.
+      if (s == measure_step) w.settings().h = h_measure;
       const auto t0 = std::chrono::steady_clock::now();
       w.step();
       const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -116,6 +124,7 @@ int main(int argc, char** argv) {
         const auto& st = w.stats();
         wall_measured += dt;
         solve_measured += st.wall_iterate_s;
+        sim_measured += w.settings().h;
         contact_iterations += double(st.solve.iterations) * (st.solve.sphere_contacts + st.solve.body_contacts);
         iterations_sum += st.solve.iterations;
         contacts_sum += st.solve.sphere_contacts + st.solve.body_contacts;
@@ -137,14 +146,13 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "\n");
   const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  const double sim_measured = measured * ws.h;
   std::printf(
       "{\"scene\": \"%s\", \"particles\": %zu, \"contacts\": %.0f, \"pgs_iterations\": %.1f, \"threads\": %d, "
-      "\"h_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
+      "\"h_s\": %g, \"h_settled_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
       "\"peak_rss_mb\": %.1f, \"final_kinetic_energy_j\": %.6g, \"pile_height_m\": %.4f, \"residual\": %.3g, "
       "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"max_speed_m_s\": %.3g, \"h_limit_s\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
       scene.c_str(), w.particles().size(), measured ? contacts_sum / measured : 0.0,
-      measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, measured ? wall_measured / measured : 0.0,
+      measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, h_measure, measured ? wall_measured / measured : 0.0,
       measured ? solve_measured / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
       peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), vmax,
       ndemMaxTimeStep(*std::min_element(w.particles().radius.begin(), w.particles().radius.end()) * 2.0, vmax), wall_total, sim_time,

@@ -118,7 +118,6 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
   std::partial_sum(scratch_count_.begin(), scratch_count_.end(), scratch_count_.begin());
   pairs.resize(total);
   std::vector<std::uint32_t>& fill = scratch_count_;
-  scratch_pairs_.resize(0);
   {
     std::vector<std::uint32_t> pos(fill.begin(), fill.end() - 1);
     for (auto& c : chunk_pairs_)

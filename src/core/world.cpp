@@ -239,8 +239,6 @@ void World::collideParticleShapes() {
   double rmax = 0.0;
   for (double r : particles_.radius) rmax = std::max(rmax, r);
   ContactPoint cps[8];
-  const std::size_t first_body_contact = body_contacts_.size();
-  (void)first_body_contact;
   for (std::uint32_t s = 0; s < shapes_.size(); ++s) {
     const Shape& shape = shapes_[s];
     if (!(shape.mask & 1u)) continue;  // particles are in group 1

@@ -1,6 +1,8 @@
 // Verification 3: a box sliding on a plane decelerates at mu g.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "world_fixtures.h"
 
 namespace berm_sim {
@@ -40,6 +42,8 @@ TEST(BoxSlide, DecelerationAndStoppingDistance) {
   const double expected = v0 * v0 / (2 * m.friction * 9.81);
   EXPECT_NEAR(distance / expected, 1.0, 0.02) << "stopped after " << distance << " m";
   EXPECT_NEAR(w.body(id).v.norm(), 0.0, 1e-3);
+  std::printf("box slide: deceleration / (mu g) = %.4f, stopping distance / analytic = %.4f\n",
+              decel / (m.friction * 9.81), distance / expected);
   EXPECT_LT(std::abs(w.body(id).pose.pos.y()), 1e-9);  // disc friction: no curving
 }
 

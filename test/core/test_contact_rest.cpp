@@ -1,6 +1,8 @@
 // Verification 2: sphere at rest on a plane.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "world_fixtures.h"
 
 namespace berm_sim {
@@ -35,6 +37,8 @@ TEST(ContactRest, ForceEqualsWeightPenetrationMatchesHertzNoDrift) {
   }
   EXPECT_LT((w.particles().x[0] - x_settled).norm(), 1e-9);
   EXPECT_LT(w.particles().v[0].norm(), 1e-9);
+  std::printf("rest: force / (m g) = %.9f, overlap / Hertz = %.4f, drift over 10000 steps %.3e m\n",
+              force / (mass * 9.81), overlap / delta, (w.particles().x[0] - x_settled).norm());
 }
 
 }  // namespace berm_sim

@@ -1,6 +1,8 @@
 // Verification 1: free fall and projectile against the closed form.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "world_fixtures.h"
 
 namespace berm_sim {
@@ -23,6 +25,8 @@ TEST(FreeFall, ParticleProjectileMatchesClosedForm) {
   EXPECT_NEAR(err.z(), 0.5 * s.gravity.z() * s.h * t, 1e-9);  // the scheme's g h t / 2
   EXPECT_NEAR(err.x(), 0.0, 1e-9);
   EXPECT_NEAR((w.particles().v[0] - (v0 + s.gravity * t)).norm(), 0.0, 1e-9);
+  std::printf("free fall: position error %.6e m after %g s (scheme's g h t / 2 = %.6e m)\n", err.norm(), t,
+              0.5 * 9.81 * s.h * t);
 }
 
 TEST(FreeFall, SpinningBoxKeepsMomentumAndEnergyOfRotation) {

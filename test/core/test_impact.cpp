@@ -1,6 +1,8 @@
 // Verifications 5-7: normal restitution, oblique impact, Newton's cradle.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "world_fixtures.h"
 
 namespace berm_sim {
@@ -32,6 +34,7 @@ TEST(Impact, NormalRestitutionOnPlane) {
   for (double e : {0.3, 0.75}) {
     const double measured = planeRestitution(e, 3.0);
     EXPECT_NEAR(measured / e, 1.0, 0.05) << "e = " << e;
+    std::printf("restitution on plane: e = %.2f measured %.4f\n", e, measured);
   }
 }
 
@@ -51,6 +54,7 @@ TEST(Impact, NormalRestitutionBetweenSpheres) {
     for (int i = 0; i < 200; ++i) w.step();
     const double sep = w.particles().v[1].x() - w.particles().v[0].x();
     EXPECT_NEAR(sep / (e * v), 1.0, 0.05) << "e = " << e;
+    std::printf("restitution sphere-sphere: e = %.2f measured %.4f\n", e, sep / v);
     // Momentum is conserved exactly by equal and opposite impulses.
     EXPECT_NEAR(w.particles().v[0].x() + w.particles().v[1].x(), v, 1e-9);
   }
@@ -90,6 +94,8 @@ TEST(Impact, ObliqueImpactMatchesRigidBodyTheory) {
     EXPECT_NEAR(w.particles().v[0].x(), vt_exp, 0.02 * vt) << deg << " deg: tangential rebound";
     EXPECT_NEAR(spin, spin_exp, 0.02 * vt) << deg << " deg: spin";
     EXPECT_NEAR(w.particles().v[0].z() / vn, e, 0.02) << deg << " deg: normal rebound";
+    std::printf("oblique %4.1f deg: v_t' %.4f (theory %.4f) m/s, omega r %.4f (theory %.4f) m/s\n", deg,
+                w.particles().v[0].x(), vt_exp, spin, spin_exp);
   }
 }
 
@@ -116,6 +122,8 @@ TEST(Impact, NewtonsCradleInOneStep) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(pv[i].x(), 0.0, 1e-6) << "ball " << i;
   EXPECT_NEAR(pv[4].x(), v, 1e-6);
   EXPECT_GE(w.stats().impact_substages, 4);
+  std::printf("cradle after one step: v1..v5 = %.2e %.2e %.2e %.2e %.6f m/s\n", pv[0].x(), pv[1].x(), pv[2].x(),
+              pv[3].x(), pv[4].x());
 }
 
 }  // namespace berm_sim

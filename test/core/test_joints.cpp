@@ -2,6 +2,8 @@
 // lock-1D spring-damper, velocity-ratio (gear) constraint.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <limits>
 #include <vector>
 
@@ -65,6 +67,7 @@ TEST(Joints, HeavyChainDirectSolverHoldsJointsPgsDoesNot) {
   EXPECT_LT(direct, 1e-4) << "hybrid joint error " << direct << " m";
   EXPECT_GT(pgs, 10.0 * direct) << "pgs " << pgs << " m vs direct " << direct << " m";
   EXPECT_GT(pgs, 1e-4);
+  std::printf("hinge chain 1000:1: max joint error hybrid %.3e m, PGS alone %.3e m\n", direct, pgs);
 }
 
 TEST(Joints, Lock1DSpringDamperFrequencyAndDamping) {
@@ -110,6 +113,7 @@ TEST(Joints, Lock1DSpringDamperFrequencyAndDamping) {
   const double period_exp = 2 * M_PI / (wn * std::sqrt(1 - zeta_exp * zeta_exp));
   EXPECT_NEAR(period / period_exp, 1.0, 0.02);
   EXPECT_NEAR(zeta / zeta_exp, 1.0, 0.02);
+  std::printf("lock 1D: period / analytic %.4f, damping ratio / analytic %.4f\n", period / period_exp, zeta / zeta_exp);
 }
 
 TEST(Joints, VelocityRatioHoldsGearRatioUnderLoad) {
@@ -143,6 +147,8 @@ TEST(Joints, VelocityRatioHoldsGearRatioUnderLoad) {
   const double alpha = (ta + tb / ratio) / (ja + jb / (ratio * ratio));
   EXPECT_NEAR(w.body(a).w.x() / (alpha * n * s.h), 1.0, 0.01);
   EXPECT_NEAR(w.body(a).w.y(), 0.0, 1e-12);
+  std::printf("gear: w_a / (r w_b) - 1 = %.2e, alpha / analytic %.5f\n", w.body(a).w.x() / (ratio * w.body(b).w.x()) - 1.0,
+              w.body(a).w.x() / (alpha * n * s.h));
   EXPECT_EQ(w.multibodyDof(), 1);
 }
 

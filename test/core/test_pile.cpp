@@ -83,6 +83,8 @@ TEST(Pile, FinalStateHashIsReproducibleAndThreadIndependent) {
   const std::uint64_t a = run(2), b = run(2), c = run(1);
   EXPECT_EQ(a, b) << "same input and thread count";
   EXPECT_EQ(a, c) << "one thread vs two";
+  std::printf("pile hash: 2 threads %016llx, again %016llx, 1 thread %016llx\n", (unsigned long long)a,
+              (unsigned long long)b, (unsigned long long)c);
 }
 
 }  // namespace berm_sim

@@ -2,6 +2,8 @@
 // At rest for tan(theta) < mu_r; else a = (5/7) g (sin theta - mu_r cos theta).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "world_fixtures.h"
 
 namespace berm_sim {
@@ -37,6 +39,7 @@ TEST(Rolling, StaysAtRestBelowTheRollingAngle) {
   const double theta = std::atan(0.9 * mu_r);
   const Incline r = runIncline(theta, mu_r);
   EXPECT_LT(std::abs(r.displacement), 1e-4) << "moved " << r.displacement << " m";
+  std::printf("rolling: tan(theta) = 0.9 mu_r: moved %.3e m in 2 s\n", r.displacement);
 }
 
 TEST(Rolling, AccelerationAboveTheRollingAngle) {
@@ -46,6 +49,8 @@ TEST(Rolling, AccelerationAboveTheRollingAngle) {
     const Incline r = runIncline(theta, mu_r);
     const double expected = 5.0 / 7.0 * 9.81 * (std::sin(theta) - mu_r * std::cos(theta));
     EXPECT_NEAR(r.acceleration / expected, 1.0, 0.03) << "tan(theta) = " << factor << " mu_r";
+    std::printf("rolling: tan(theta) = %.1f mu_r: acceleration / (5/7) g (sin - mu_r cos) = %.4f\n", factor,
+                r.acceleration / expected);
   }
 }
 

@@ -3,6 +3,8 @@
 // joints held. Simplified CAT 797F-like layout (model.md Tables 2-4).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 
 #include "berm_sim/core/pile_scene.h"
@@ -52,22 +54,20 @@ Vehicle buildVehicle(World& w, double ground_z) {
   const auto dump = add("dump_body", 52.9e3, boxInertia(52.9e3, Vec3(5, 3.5, 1)), Vec3(2.5, 0, zc + 3.0));
   w.addJoint(makeJoint(JointType::Lock, chassis, dump, Pose{Vec3(-1.1, 0, 2.0)}, Pose{}));
   // Suspension: prismatic + spring-damper (Table 4) between chassis and the
-  // two front kingpins and the rear bogie. Spring rest lengths put the
-  // static deflection near zero.
-  auto suspension = [&](std::uint32_t body, const Vec3& anchor_on_chassis, double k, double c, double load) {
+  // two front kingpins and the rear bogie, unloaded at the initial pose (the
+  // vehicle sags under its weight).
+  auto suspension = [&](std::uint32_t body, const Vec3& anchor_on_chassis, double k, double c) {
     w.addJoint(makeJoint(JointType::Prismatic, chassis, body, Pose{anchor_on_chassis}, Pose{}));
     Joint s = makeJoint(JointType::Lock1D, chassis, body, Pose{anchor_on_chassis}, Pose{});
     s.spring = Elasticity{k, c};
-    s.rest_length = load / k;  // pre-compressed by the static load
     w.addJoint(s);
   };
-  const double g = 9.81;
   const std::uint32_t kp_l = add("kingpin_l", 280, sphereInertia(280, 0.3), Vec3(7.195, 3.3, zc));
   const std::uint32_t kp_r = add("kingpin_r", 280, sphereInertia(280, 0.3), Vec3(7.195, -3.3, zc));
   const std::uint32_t bogie = add("bogie", 1000, boxInertia(1000, Vec3(0.5, 3, 0.3)), Vec3(0, 0, zc));
-  suspension(kp_l, Vec3(7.195 - 3.6, 3.3, -1.0), 26e6, 0.2e6, 0.0);
-  suspension(kp_r, Vec3(7.195 - 3.6, -3.3, -1.0), 26e6, 0.2e6, 0.0);
-  suspension(bogie, Vec3(-3.6, 0, -1.0), 52e6, 0.4e6, 0.0);
+  suspension(kp_l, Vec3(7.195 - 3.6, 3.3, -1.0), 26e6, 0.2e6);
+  suspension(kp_r, Vec3(7.195 - 3.6, -3.3, -1.0), 26e6, 0.2e6);
+  suspension(bogie, Vec3(-3.6, 0, -1.0), 52e6, 0.4e6);
   // Hubs hinged about y, tyres on compliant locks (Table 4 tyre model).
   const Quat z_to_y(Eigen::AngleAxisd(-M_PI / 2, Vec3::UnitX()));
   struct Wheel { std::uint32_t carrier; Vec3 pos; };
@@ -119,7 +119,6 @@ Vehicle buildVehicle(World& w, double ground_z) {
   diff.body_b = rear;
   diff.ratio = 1.5;
   w.addJoint(diff);
-  (void)g;
   return v;
 }
 
@@ -190,6 +189,9 @@ TEST(VehicleOnParticles, TwentyBodiesComeToRestCarryingTheirWeight) {
   }
   EXPECT_LT(worst, 1e-3);
   EXPECT_LT(w.stats().max_penetration, 0.05);
+  std::printf("vehicle on particles: mean tyre force / weight %.4f, chassis speed %.2e m/s, hinge error %.2e m, "
+              "PGS %d iterations, residual %.2e m/s\n",
+              force / weight, w.body(chassis).v.norm(), worst, w.stats().solve.iterations, w.stats().solve.residual);
 }
 
 }  // namespace berm_sim

@@ -48,7 +48,6 @@ class ParticleGrid {
   std::vector<Vec3> lo_, hi_;                  // (n) inflated boxes
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> chunk_pairs_;
   std::vector<std::uint32_t> scratch_count_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> scratch_pairs_;
 };
 
 }  // namespace berm_sim
