@@ -132,8 +132,8 @@ int main(int argc, char** argv) {
         for (const Vec3& v : w.particles().v) vmax = std::max(vmax, v.norm());
         ++measured;
       }
-      if (s % 20 == 0 && std::getenv("BENCH_TRACE")) {
-        std::fprintf(stderr, "\n collide %.3g s solve %.3g s total %.3g s impacts %u substages %d impact_it %d\n", w.stats().wall_collide_s, w.stats().wall_solve_s, w.stats().wall_total_s, w.stats().impacts, w.stats().impact_substages, w.stats().impact.iterations);
+      if (s % 50 == 0 && std::getenv("BENCH_TRACE")) {
+        std::fprintf(stderr, "\n collide %.3g s solve %.3g s (iterations %.3g s) total %.3g s impacts %u substages %d impact_it %d\n", w.stats().wall_collide_s, w.stats().wall_solve_s, w.stats().wall_iterate_s, w.stats().wall_total_s, w.stats().impacts, w.stats().impact_substages, w.stats().impact.iterations);
       }
       if (s % 100 == 0) {
         std::fprintf(stderr, "\rbench_pile %s: t = %.2f / %.2f s, contacts %u, iterations %d, KE %.3g J   ", scene.c_str(),
