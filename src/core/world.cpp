@@ -159,6 +159,7 @@ void World::step() {
   integrate();
   storeImpulses();
   time_ += settings_.h;
+  last_h_ = settings_.h;
   ++step_count_;
   checkState();
   stats_.wall_collide_s = seconds(t0, t1);
@@ -318,76 +319,74 @@ void World::collideBodyShapes() {
   shape_tree_.selfPairs(shape_pairs_);
   ContactPoint cps[8];
   for (const auto& [s1, s2] : shape_pairs_) {
-    {
-      const Shape *A = &shapes_[s1], *B = &shapes_[s2];
-      if (A->body == B->body || !shapesInteract(*A, *B)) continue;
-      if (!bodies_[A->body].dynamic() && !bodies_[B->body].dynamic()) continue;
-      if (joined.count({std::min(A->body, B->body), std::max(A->body, B->body)})) continue;
-      std::uint32_t ia = s1, ib = s2;
-      // Order the pair so that A is the "smaller" primitive (sphere < box <
-      // cylinder < plane/mesh) as the narrow-phase functions expect.
-      auto rank = [](ShapeType t) {
-        switch (t) {
-          case ShapeType::Sphere: return 0;
-          case ShapeType::Box: return 1;
-          case ShapeType::Cylinder: return 2;
-          case ShapeType::Mesh: return 3;
-          case ShapeType::Plane: return 4;
-        }
-        return 5;
-      };
-      if (rank(A->type) > rank(B->type)) {
-        std::swap(A, B);
-        std::swap(ia, ib);
+    const Shape *A = &shapes_[s1], *B = &shapes_[s2];
+    if (A->body == B->body || !shapesInteract(*A, *B)) continue;
+    if (!bodies_[A->body].dynamic() && !bodies_[B->body].dynamic()) continue;
+    if (joined.count({std::min(A->body, B->body), std::max(A->body, B->body)})) continue;
+    std::uint32_t ia = s1, ib = s2;
+    // Order the pair so that A is the "smaller" primitive (sphere < box <
+    // cylinder < plane/mesh) as the narrow-phase functions expect.
+    auto rank = [](ShapeType t) {
+      switch (t) {
+        case ShapeType::Sphere: return 0;
+        case ShapeType::Box: return 1;
+        case ShapeType::Cylinder: return 2;
+        case ShapeType::Mesh: return 3;
+        case ShapeType::Plane: return 4;
       }
-      const Pose& pa = poses[ia];
-      const Pose& pb = poses[ib];
-      const double m = settings_.contact_margin + settings_.margin_per_radius *
-                                                      std::max(0.05, A->type == ShapeType::Sphere ? A->radius : 0.05);
-      int n = 0;
-      double rolling_radius = 0.0, eff_d = 1.0;
-      if (B->type == ShapeType::Plane) {
-        const PlaneGeom plane = worldPlane(*B, pb);
-        switch (A->type) {
-          case ShapeType::Sphere:
-            n = collideSpherePlane(pa.pos, A->radius, plane, m, cps);
-            rolling_radius = A->radius;
-            eff_d = 2.0 * A->radius;
-            break;
-          case ShapeType::Box:
-            n = collideBoxPlane(pa, A->half_extents, plane, m, cps);
-            eff_d = 2.0 * A->half_extents.minCoeff();
-            break;
-          case ShapeType::Cylinder:
-            n = collideCylinderPlane(pa, A->radius, A->half_height, plane, m, cps);
-            rolling_radius = A->radius;
-            eff_d = 2.0 * A->radius;
-            break;
-          default: break;
-        }
-      } else if (A->type == ShapeType::Sphere) {
-        rolling_radius = A->radius;
-        eff_d = 2.0 * A->radius;
-        switch (B->type) {
-          case ShapeType::Sphere:
-            n = collideSphereSphere(pa.pos, A->radius, pb.pos, B->radius, m, cps);
-            eff_d = 1.0 / (0.5 / A->radius + 0.5 / B->radius);
-            break;
-          case ShapeType::Box: n = collideSphereBox(pa.pos, A->radius, pb, B->half_extents, m, cps); break;
-          case ShapeType::Cylinder:
-            n = collideSphereCylinder(pa.pos, A->radius, pb, B->radius, B->half_height, m, cps);
-            break;
-          case ShapeType::Mesh: n = B->mesh->collideSphere(pa.pos, A->radius, pb, m, cps, 8); break;
-          default: break;
-        }
+      return 5;
+    };
+    if (rank(A->type) > rank(B->type)) {
+      std::swap(A, B);
+      std::swap(ia, ib);
+    }
+    const Pose& pa = poses[ia];
+    const Pose& pb = poses[ib];
+    const double m = settings_.contact_margin + settings_.margin_per_radius *
+                                                    std::max(0.05, A->type == ShapeType::Sphere ? A->radius : 0.05);
+    int n = 0;
+    double rolling_radius = 0.0, eff_d = 1.0;
+    if (B->type == ShapeType::Plane) {
+      const PlaneGeom plane = worldPlane(*B, pb);
+      switch (A->type) {
+        case ShapeType::Sphere:
+          n = collideSpherePlane(pa.pos, A->radius, plane, m, cps);
+          rolling_radius = A->radius;
+          eff_d = 2.0 * A->radius;
+          break;
+        case ShapeType::Box:
+          n = collideBoxPlane(pa, A->half_extents, plane, m, cps);
+          eff_d = 2.0 * A->half_extents.minCoeff();
+          break;
+        case ShapeType::Cylinder:
+          n = collideCylinderPlane(pa, A->radius, A->half_height, plane, m, cps);
+          rolling_radius = A->radius;
+          eff_d = 2.0 * A->radius;
+          break;
+        default: break;
       }
-      // Other pairs (box-box, cylinder-box, mesh-mesh, ...) are not generated.
-      const ContactMaterial& mat = materials_.pair(A->material, B->material);
-      for (int k = 0; k < n; ++k) {
-        const std::uint64_t key =
-            (1ull << 63) | (std::uint64_t(ia) << 32) | (std::uint64_t(ib) << 8) | std::uint64_t(k);
-        addBodyContact(entityOfBody(A->body), entityOfBody(B->body), key, cps[k], mat, rolling_radius, eff_d);
+    } else if (A->type == ShapeType::Sphere) {
+      rolling_radius = A->radius;
+      eff_d = 2.0 * A->radius;
+      switch (B->type) {
+        case ShapeType::Sphere:
+          n = collideSphereSphere(pa.pos, A->radius, pb.pos, B->radius, m, cps);
+          eff_d = 1.0 / (0.5 / A->radius + 0.5 / B->radius);
+          break;
+        case ShapeType::Box: n = collideSphereBox(pa.pos, A->radius, pb, B->half_extents, m, cps); break;
+        case ShapeType::Cylinder:
+          n = collideSphereCylinder(pa.pos, A->radius, pb, B->radius, B->half_height, m, cps);
+          break;
+        case ShapeType::Mesh: n = B->mesh->collideSphere(pa.pos, A->radius, pb, m, cps, 8); break;
+        default: break;
       }
+    }
+    // Other pairs (box-box, cylinder-box, mesh-mesh, ...) are not generated.
+    const ContactMaterial& mat = materials_.pair(A->material, B->material);
+    for (int k = 0; k < n; ++k) {
+      const std::uint64_t key =
+          (1ull << 63) | (std::uint64_t(ia) << 32) | (std::uint64_t(ib) << 8) | std::uint64_t(k);
+      addBodyContact(entityOfBody(A->body), entityOfBody(B->body), key, cps[k], mat, rolling_radius, eff_d);
     }
   }
   // Keys of body-body contacts are not generated in ascending order when
@@ -702,11 +701,18 @@ void World::warmStart() {
       ++stats_.warm_started;
     }
   }
-  for (auto& c : sphere_contacts_) {
-    // A stale normal impulse on a contact that is now opening would pull it
-    // back; the friction bound keeps the tangential ones consistent.
-    applySphereContactImpulse(c, sb_);
+  // Stored impulses are forces times the previous step: when h changes,
+  // rescale them so the warm start carries the same forces (otherwise a
+  // resting pile drops by the missing support on the first step at the new h).
+  if (last_h_ > 0.0 && last_h_ != settings_.h) {
+    const double scale = settings_.h / last_h_;
+    for (auto& c : sphere_contacts_)
+      for (double& l : c.lambda) l *= scale;
+    for (auto& c : body_contacts_)
+      for (double& l : c.lambda) l *= scale;
+    for (auto& r : joint_rows_) r.lambda *= scale;
   }
+  for (auto& c : sphere_contacts_) applySphereContactImpulse(c, sb_);
   for (auto& c : body_contacts_) applyBodyContactImpulse(c, sb_);
   for (auto& r : joint_rows_) r.apply(sb_, r.lambda);
 }

@@ -42,3 +42,32 @@ TEST(ContactRest, ForceEqualsWeightPenetrationMatchesHertzNoDrift) {
 }
 
 }  // namespace berm_sim
+
+namespace berm_sim {
+
+// Changing h mid-run (model.md section 8: SPOOK's coefficients depend on h)
+// must not disturb resting contacts: a, Upsilon and Sigma cached from the
+// old step would leave a resting column of ten spheres out of balance.
+// (Warm-start impulses are also rescaled to the new h; with 50 sweeps the
+// solve converges without that, so this test checks the coefficients.)
+TEST(ContactRest, ChangingTheTimeStepKeepsAStackAtRest) {
+  ContactMaterial m;
+  World w = test::groundWorld(m, m);
+  w.settings().iterations = 50;
+  const double r = 0.1, rho = 2600.0;
+  for (int k = 0; k < 10; ++k) w.particles().add(Vec3(0, 0, r + 2 * r * k), r, rho, w.materials().id("rock"));
+  for (int i = 0; i < 3000; ++i) w.step();
+  const Vec3 top = w.particles().x[9];
+  w.settings().h = 5e-3;
+  double worst_speed = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    w.step();
+    for (const Vec3& v : w.particles().v) worst_speed = std::max(worst_speed, v.norm());
+  }
+  EXPECT_LT(worst_speed, 1e-4) << "the stack moved after the change of h";
+  EXPECT_LT((w.particles().x[9] - top).norm(), 1e-6);
+  std::printf("h change 1e-3 -> 5e-3: largest speed afterwards %.2e m/s, top displacement %.2e m\n", worst_speed,
+              (w.particles().x[9] - top).norm());
+}
+
+}  // namespace berm_sim

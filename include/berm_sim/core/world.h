@@ -157,6 +157,7 @@ class World {
   std::uint64_t step_count_ = 0;
   StepStats stats_;
   double ke_before_step_ = 0.0;
+  double last_h_ = 0.0;  // step of the stored impulses [s]
 
   // Per-step scratch, reused so that steady stepping does not allocate.
   ParticleGrid grid_;
