@@ -71,8 +71,8 @@ SolverStats HybridSolver::solve(SolverProblem& p, const SolverSettings& set) {
       }
     }
     for (std::size_t i = n; i < rows.size(); ++i) change = std::max(change, solveJointRow(rows[i], s));
-    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, s, p.impact_stage));
-    change = std::max(change, sweepSphereContacts(p, p.impact_stage, set.threads));
+    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, s));
+    change = std::max(change, sweepSphereContacts(p, set.threads));
     st.iterations = it + 1;
     st.residual = change;
     // A pure joint system is solved exactly by one sweep; the second one

@@ -28,7 +28,6 @@ inline void projectDisc(double& x, double& y, double r) {
 }  // namespace
 
 // Inlined into the sweep: the call and its spills cost as much as the maths.
-template <bool impact>
 __attribute__((always_inline)) inline double sphereContactKernel(SphereContact& c, SolverBodies& s) {
   Vec3 va = s.m[c.a].v;
   Vec3 wa = s.m[c.a].w;
@@ -50,7 +49,7 @@ __attribute__((always_inline)) inline double sphereContactKernel(SphereContact& 
   // Normal row: (D + Sigma) dl = rhs - G v - Sigma lambda, lambda >= 0.
   {
     const double un = c.n.dot(va - vb);
-    const double sig = impact ? 0.0 : c.sigma_n;
+    const double sig = c.sigma_n;
     const double old = c.lambda[0];
     const double nl = std::max(0.0, old + (c.rhs_n - un - sig * old) * c.inv_dn);
     const double dl = nl - old;
@@ -114,8 +113,8 @@ __attribute__((always_inline)) inline double sphereContactKernel(SphereContact& 
   return change;
 }
 
-double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact) {
-  return impact ? sphereContactKernel<true>(c, s) : sphereContactKernel<false>(c, s);
+double solveSphereContact(SphereContact& c, SolverBodies& s) {
+  return sphereContactKernel(c, s);
 }
 
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
@@ -130,7 +129,7 @@ void applySphereContactImpulse(const SphereContact& c, SolverBodies& s) {
   }
 }
 
-double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact) {
+double solveBodyContact(BodyContact& c, SolverBodies& s) {
   Vec3& va = s.m[c.a].v;
   Vec3& wa = s.m[c.a].w;
   Vec3& vb = s.m[c.b].v;
@@ -153,7 +152,7 @@ double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact) {
   };
 
   {
-    const double sig = impact ? 0.0 : c.sigma[0];
+    const double sig = c.sigma[0];
     const double old = c.lambda[0];
     const double nl = std::max(0.0, old + (c.rhs_n - rowVelocity(0) - sig * old) * c.inv_d[0]);
     apply(0, nl - old);
@@ -214,15 +213,12 @@ double solveJointRow(JointRow& r, SolverBodies& s) {
   return std::abs(nl - old) / r.inv_d;
 }
 
-namespace {
-
-template <bool impact>
-double sweepSphereContactsImpl(SolverProblem& p, int threads) {
+double sweepSphereContacts(SolverProblem& p, int threads) {
   auto& cs = *p.sphere_contacts;
   SolverBodies& s = *p.bodies;
   double change = 0.0;
   if (p.order.empty()) {
-    for (auto& c : cs) change = std::max(change, sphereContactKernel<impact>(c, s));
+    for (auto& c : cs) change = std::max(change, sphereContactKernel(c, s));
     return change;
   }
   const std::uint32_t* order = p.order.data();
@@ -237,24 +233,18 @@ double sweepSphereContactsImpl(SolverProblem& p, int threads) {
       const std::int64_t begin = p.color_begin[k], end = p.color_begin[k + 1];
 #pragma omp for schedule(static)
       for (std::int64_t i = begin; i < end; ++i) {
-        change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
+        change = std::max(change, sphereContactKernel(cs[order[i]], s));
       }
     }
   } else {
     for (std::int64_t i = 0; i < std::int64_t(p.serial_begin); ++i) {
-      change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
+      change = std::max(change, sphereContactKernel(cs[order[i]], s));
     }
   }
   for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {
-    change = std::max(change, sphereContactKernel<impact>(cs[order[i]], s));
+    change = std::max(change, sphereContactKernel(cs[order[i]], s));
   }
   return change;
-}
-
-}  // namespace
-
-double sweepSphereContacts(SolverProblem& p, bool impact, int threads) {
-  return impact ? sweepSphereContactsImpl<true>(p, threads) : sweepSphereContactsImpl<false>(p, threads);
 }
 
 SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
@@ -268,8 +258,8 @@ SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
   for (int it = 0; it < set.max_iterations; ++it) {
     double change = 0.0;
     for (auto& r : rows) change = std::max(change, solveJointRow(r, *p.bodies));
-    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, *p.bodies, p.impact_stage));
-    change = std::max(change, sweepSphereContacts(p, p.impact_stage, set.threads));
+    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, *p.bodies));
+    change = std::max(change, sweepSphereContacts(p, set.threads));
     st.iterations = it + 1;
     st.residual = change;
     if (change < set.tolerance) break;

@@ -614,7 +614,6 @@ void World::impactStage() {
     p.num_equality_rows = neq;
     p.body_contacts = &impact_body_contacts_;
     p.sphere_contacts = &sphere_scratch_;
-    p.impact_stage = true;
     SolverSettings s;
     s.max_iterations = settings_.impact_iterations;
     s.tolerance = settings_.tolerance;
@@ -780,7 +779,6 @@ void World::solveMain() {
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
   problem_.sphere_contacts = &colored_contacts_;
-  problem_.impact_stage = false;
   SolverSettings s;
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;

@@ -119,7 +119,6 @@ struct SolverProblem {
   std::vector<std::uint32_t> order;
   std::vector<std::uint32_t> color_begin;
   std::uint32_t serial_begin = 0;
-  bool impact_stage = false;               // Newton restitution targets, no friction reset
 };
 
 struct SolverSettings {
@@ -171,13 +170,13 @@ class HybridSolver final : public Solver {
 
 // Row kernels shared by the solvers (solver_pgs.cpp). Each returns the
 // magnitude of the row velocity change it made [m/s].
-double solveSphereContact(SphereContact& c, SolverBodies& s, bool impact);
-double solveBodyContact(BodyContact& c, SolverBodies& s, bool impact);
+double solveSphereContact(SphereContact& c, SolverBodies& s);
+double solveBodyContact(BodyContact& c, SolverBodies& s);
 double solveJointRow(JointRow& r, SolverBodies& s);
 /// Applies a contact's stored impulses to the velocities (warm start).
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s);
 void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
 /// One colour-parallel sweep over the sphere contacts; returns the max change.
-double sweepSphereContacts(SolverProblem& p, bool impact, int threads);
+double sweepSphereContacts(SolverProblem& p, int threads);
 
 }  // namespace berm_sim
