@@ -718,7 +718,7 @@ void World::warmStart() {
   for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
     SphereContact& c = sphere_contacts_[i];
     if (const StoredImpulse* s = findStored(prev_pp_, cursor, c.key)) {
-      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      s->restore(c.n, c.t1, c.t2, c.lambda);
       ++stats_.warm_started;
     }
   }
@@ -726,14 +726,14 @@ void World::warmStart() {
   for (std::uint32_t i = num_pp_contacts_; i < sphere_contacts_.size(); ++i) {
     SphereContact& c = sphere_contacts_[i];
     if (const StoredImpulse* s = findStored(prev_ps_, cursor, c.key)) {
-      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      s->restore(c.n, c.t1, c.t2, c.lambda);
       ++stats_.warm_started;
     }
   }
   cursor = 0;
   for (auto& c : body_contacts_) {
     if (const StoredImpulse* s = findStored(prev_body_, cursor, c.key)) {
-      std::copy(std::begin(s->lambda), std::end(s->lambda), std::begin(c.lambda));
+      s->restore(c.n, c.t1, c.t2, c.lambda);
       ++stats_.warm_started;
     }
   }
@@ -860,20 +860,19 @@ void World::integrate() {
 void World::storeImpulses() {
   prev_pp_.resize(num_pp_contacts_);
   for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
-    prev_pp_[i].key = sphere_contacts_[i].key;
-    std::copy(std::begin(sphere_contacts_[i].lambda), std::end(sphere_contacts_[i].lambda), prev_pp_[i].lambda);
+    const SphereContact& c = sphere_contacts_[i];
+    prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
   for (std::size_t i = 0; i < nps; ++i) {
     const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
-    prev_ps_[i].key = c.key;
-    std::copy(std::begin(c.lambda), std::end(c.lambda), prev_ps_[i].lambda);
+    prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
   prev_body_.resize(body_contacts_.size());
   for (std::size_t i = 0; i < body_contacts_.size(); ++i) {
-    prev_body_[i].key = body_contacts_[i].key;
-    std::copy(std::begin(body_contacts_[i].lambda), std::end(body_contacts_[i].lambda), prev_body_[i].lambda);
+    const BodyContact& c = body_contacts_[i];
+    prev_body_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
   for (auto& j : joints_) j.impulse.fill(0.0);
   for (const auto& r : joint_rows_) {

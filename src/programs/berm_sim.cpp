@@ -1,6 +1,7 @@
 // The berm_sim command line (no roscore needed). See README.md, "Command line".
 //
-//   berm_sim validate [truck-static] [coast-down] [suspension-drop] [straight-line] [options]
+//   berm_sim validate [truck-static] [coast-down] [suspension-drop] [straight-line]
+//                     [berm-relax] [tilt-box] [options]
 //
 // Prints one JSON object per validation on stdout; progress goes to stderr.
 // Exit status: 0 all checks passed, 1 a check failed, 2 bad usage, 3 an
@@ -14,6 +15,12 @@
 #include <vector>
 
 #include "berm_sim/assets/asset_error.h"
+#include "berm_sim/assets/berm_file.h"
+#include "berm_sim/assets/materials_config.h"
+#include "berm_sim/assets/psd.h"
+#include "berm_sim/study/berm.h"
+#include "berm_sim/study/package_files.h"
+#include "berm_sim/study/tilt_box.h"
 #include "berm_sim/study/truck_validation.h"
 
 namespace {
@@ -23,7 +30,7 @@ using namespace berm_sim;
 const char* kUsage =
     "usage: berm_sim validate [NAME...] [options]\n"
     "\n"
-    "Validations (default: all):\n"
+    "Validations (default: the four truck validations; the rock ones are named):\n"
     "  truck-static   static weight distribution on flat terrain, empty and loaded\n"
     "                 (model.md Table 5: within 5 %, front share within 2 points)\n"
     "  coast-down     loaded truck released at 50 km/h in neutral on flat terrain;\n"
@@ -33,6 +40,12 @@ const char* kUsage =
     "                 the heave-pitch model of the springs and the sprung mass\n"
     "  straight-line  loaded truck at 60 km/h for 100 m: heading within 0.5 deg,\n"
     "                 joint errors below 1e-3 m / 1e-3 rad and not growing\n"
+    "  berm-relax     generates a berm in its 40 deg mould, removes the mould and\n"
+    "                 relaxes it (default Tri H = 2 m, 30 m, full PSD: ~60,000\n"
+    "                 particles, tens of minutes): relaxed batter 35-39 deg on both sides\n"
+    "  tilt-box       tilt-box calibration (PSD x 0.1, ~90,000 particles, about an hour\n"
+    "                 on 2 threads): with mu_s 0.5, mu_r 0.2 the upper compartment\n"
+    "                 slides off at 39-43 deg\n"
     "\n"
     "Options:\n"
     "  --config FILE  truck extension file (default: the package's config/truck.yaml)\n"
@@ -41,6 +54,20 @@ const char* kUsage =
     "  --speed KMH    coast-down initial speed (default 50)\n"
     "  --duration S   coast-down duration (default 20)\n"
     "  --samples      coast-down: add the speed samples (every 0.1 s) as t_s, speed_m_s\n"
+    "  --seed N       berm-relax, tilt-box: sampling and insertion seed (default 1)\n"
+    "  --psd FILE     berm-relax, tilt-box: PSD file (default config/psd/waste_rock.yaml)\n"
+    "  --psd-scale F  berm-relax, tilt-box: PSD scale factor (default 1 and 0.1); a\n"
+    "                 coarser factor is a quicker approximation\n"
+    "  --materials FILE  berm-relax, tilt-box: contact materials (default config/materials.yaml)\n"
+    "  --geometry T   berm-relax: Tri, Tra1 or Tra2 (default Tri)\n"
+    "  --height M     berm-relax: berm height H (default 2)\n"
+    "  --length M     berm-relax: berm length (default 30)\n"
+    "  --save FILE    berm-relax: write the relaxed berm state (berm file format 1)\n"
+    "  --mu-s X       tilt-box: rock-rock surface friction (default 0.5)\n"
+    "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"
+    "  --tilt-rate D  tilt-box: tilt rate (default 2 deg/s)\n"
+    "  --start-deg D  tilt-box: angle the rig is set to before tilting (default 0)\n"
+    "  (--h defaults: 0.001 s for the truck, 0.005 s berm-relax, 0.002 s tilt-box)\n"
     "  -h, --help     this text\n";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -59,17 +86,25 @@ struct Options {
   std::vector<std::string> names;
   std::string config;
   int threads = 1;
-  double h = 1e-3;
+  double h = 0.0;  // 0: the validation's default
   double speed_kmh = 50.0;
   double duration_s = 20.0;
   bool samples = false;
+  std::uint64_t seed = 1;
+  std::string psd_file, materials_file, save_file;
+  double psd_scale = 0.0;  // 0: the validation's default
+  std::string geometry = "Tri";
+  double height_m = 2.0, length_m = 30.0;
+  double mu_s = 0.5, mu_r = 0.2;
+  double tilt_rate_deg_s = 2.0, start_deg = 0.0;
+  double hOr(double dflt) const { return h > 0.0 ? h : dflt; }
 };
 
 bool printTruckStatic(const Options& o) {
   std::fprintf(stderr, "berm_sim: truck-static: settling the empty and the loaded truck (6 s + 2 s averaging each)\n");
   TruckStaticOptions so;
   so.config_file = o.config;
-  so.h = o.h;
+  so.h = o.hOr(1e-3);
   so.threads = o.threads;
   const std::vector<AxleLoads> loads = runTruckStatic(so);
   bool pass = true;
@@ -87,7 +122,7 @@ bool printTruckStatic(const Options& o) {
         i ? ", " : "", a.state.c_str(), a.front_kN, a.rear_kN, a.total_kN, a.front_pct, a.weight_kN,
         a.table_front_kN, a.table_rear_kN, table_pct, 100 * ef, 100 * er, a.max_speed_m_s, ok ? "true" : "false");
   }
-  std::printf("}, \"h_s\": %g, \"pass\": %s}\n", o.h, pass ? "true" : "false");
+  std::printf("}, \"h_s\": %g, \"pass\": %s}\n", o.hOr(1e-3), pass ? "true" : "false");
   std::fflush(stdout);
   return pass;
 }
@@ -96,7 +131,7 @@ bool printSuspensionDrop(const Options& o) {
   std::fprintf(stderr, "berm_sim: suspension-drop: loaded truck, 0.2 m drop, 6 s recorded\n");
   BounceOptions bo;
   bo.config_file = o.config;
-  bo.h = o.h;
+  bo.h = o.hOr(1e-3);
   bo.threads = o.threads;
   const BounceResult r = runBounceTest(bo);
   const double ratio = r.f_measured_hz / r.f_heave_2dof_hz;
@@ -106,7 +141,7 @@ bool printSuspensionDrop(const Options& o) {
       "\"k_total_N_m\": %.4g, \"f_heave_1dof_hz\": %.4f, \"f_heave_2dof_hz\": %.4f, \"f_measured_hz\": %.4f, "
       "\"ratio\": %.4f, \"damping_ratio_measured\": %.3f, \"max_drop_m\": %.3f, \"h_s\": %g, \"pass\": %s}\n",
       r.state.c_str(), bo.drop_height, r.sprung_mass_kg / 1e3, r.k_total, r.f_heave_1dof_hz, r.f_heave_2dof_hz,
-      r.f_measured_hz, ratio, r.damping_ratio_measured, r.max_drop_m, o.h, pass ? "true" : "false");
+      r.f_measured_hz, ratio, r.damping_ratio_measured, r.max_drop_m, o.hOr(1e-3), pass ? "true" : "false");
   std::fflush(stdout);
   return pass;
 }
@@ -115,7 +150,7 @@ bool printStraightLine(const Options& o) {
   std::fprintf(stderr, "berm_sim: straight-line: loaded truck, 60 km/h, 100 m\n");
   StraightLineOptions so;
   so.config_file = o.config;
-  so.h = o.h;
+  so.h = o.hOr(1e-3);
   so.threads = o.threads;
   const StraightLineResult r = runStraightLine(so);
   const bool grows = r.joint_pos_last_m > 2 * r.joint_pos_first_m + 1e-6 ||
@@ -130,7 +165,7 @@ bool printStraightLine(const Options& o) {
       "\"joint_angle_last_rad\": %.3g, \"h_s\": %g, \"pass\": %s}\n",
       r.state.c_str(), 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.distance_m, r.duration_s,
       r.max_heading_change_deg, r.max_lateral_drift_m, r.joint_pos_first_m, r.joint_pos_last_m,
-      r.joint_ang_first_rad, r.joint_ang_last_rad, o.h, pass ? "true" : "false");
+      r.joint_ang_first_rad, r.joint_ang_last_rad, o.hOr(1e-3), pass ? "true" : "false");
   std::fflush(stdout);
   return pass;
 }
@@ -139,7 +174,7 @@ bool printCoastDown(const Options& o) {
   std::fprintf(stderr, "berm_sim: coast-down: loaded truck, %.1f km/h, %.1f s\n", o.speed_kmh, o.duration_s);
   CoastDownOptions co;
   co.config_file = o.config;
-  co.h = o.h;
+  co.h = o.hOr(1e-3);
   co.threads = o.threads;
   co.speed_kmh = o.speed_kmh;
   co.duration_s = o.duration_s;
@@ -150,7 +185,7 @@ bool printCoastDown(const Options& o) {
       "\"duration_s\": %g, \"deceleration_m_s2\": %.5f, \"rolling_resistance_pct\": %.3f, \"r2\": %.5f, "
       "\"distance_m\": %.1f, \"max_heading_change_deg\": %.3f, \"h_s\": %g, \"pass\": %s",
       r.state.c_str(), 3.6 * r.release_speed_m_s, 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.duration_s, r.deceleration_m_s2,
-      r.rolling_resistance_pct, r.r2, r.distance_m, r.max_heading_change_deg, o.h, pass ? "true" : "false");
+      r.rolling_resistance_pct, r.r2, r.distance_m, r.max_heading_change_deg, o.hOr(1e-3), pass ? "true" : "false");
   if (o.samples) {
     std::printf(", \"t_s\": [");
     for (std::size_t i = 0; i < r.t.size(); ++i) std::printf("%s%.2f", i ? ", " : "", r.t[i]);
@@ -161,6 +196,104 @@ bool printCoastDown(const Options& o) {
   std::printf("}\n");
   std::fflush(stdout);
   return pass;
+}
+
+Psd psdFor(const Options& o, double dflt_scale) {
+  const std::string file = o.psd_file.empty() ? packageFile("config/psd/waste_rock.yaml", "default PSD") : o.psd_file;
+  const double f = o.psd_scale > 0.0 ? o.psd_scale : dflt_scale;
+  return f == 1.0 ? loadPsd(file) : scaled(loadPsd(file), f);
+}
+
+MaterialsConfig materialsFor(const Options& o) {
+  return loadMaterials(o.materials_file.empty() ? packageFile("config/materials.yaml", "default materials")
+                                                : o.materials_file);
+}
+
+bool printBermRelax(const Options& o) {
+  const double scale = o.psd_scale > 0.0 ? o.psd_scale : 1.0;
+  BermSpec spec;
+  spec.geometry = bermGeometry(o.geometry, o.height_m, o.length_m);
+  spec.psd = psdFor(o, 1.0);
+  spec.psd_scale = scale;
+  spec.seed = o.seed;
+  spec.threads = o.threads;
+  World::Settings settings;
+  // NDEM step limit (model.md section 1): h < eps d_min / v_n with eps = 0.05
+  // and v_n ~ 0.5 m/s while settling: 6e-3 s for d_min = 60 mm, scaled with
+  // the PSD.
+  settings.h = o.hOr(5e-3 * std::min(1.0, scale));
+  settings.iterations = 50;
+  settings.tolerance = 1e-4;
+  World world(settings);
+  const BermMaterials mats = setupBermMaterials(world.materials(), materialsFor(o));
+  std::fprintf(stderr, "berm_sim: berm-relax: %s H = %g m, L = %g m, PSD x %g, h = %g s, %d thread(s)\n",
+               spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.length, scale, settings.h, o.threads);
+  const BermReport b = generateBerm(spec, world, mats);
+  if (!o.save_file.empty()) {
+    BermState st;
+    st.params = bermParams(spec, world.settings());
+    st.particles = world.particles();
+    saveBermState(o.save_file, st);
+    std::fprintf(stderr, "berm_sim: berm-relax: saved %s\n", o.save_file.c_str());
+  }
+  const bool pass = b.batter_deg_left >= 35.0 && b.batter_deg_left <= 39.0 && b.batter_deg_right >= 35.0 &&
+                    b.batter_deg_right <= 39.0;
+  std::printf(
+      "{\"validation\": \"berm-relax\", \"geometry\": \"%s\", \"height_m\": %g, \"top_width_m\": %g, "
+      "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
+      "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
+      "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
+      "\"relax_s\": %.2f, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, \"threads\": %d, \"wall_s\": %.1f, "
+      "\"target_deg\": [35, 39], \"pass\": %s}\n",
+      spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
+      spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
+      b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
+      b.batter_deg_right, b.fill_s, b.relax_s, b.final_max_speed_m_s, settings.h, o.threads, b.wall_s,
+      pass ? "true" : "false");
+  std::fflush(stdout);
+  return pass;
+}
+
+bool printTiltBox(const Options& o) {
+  TiltBoxSpec spec;
+  spec.psd_scale = o.psd_scale > 0.0 ? o.psd_scale : 0.1;
+  spec.psd = psdFor(o, 0.1);
+  spec.materials = materialsFor(o);
+  spec.mu_s = o.mu_s;
+  spec.mu_r = o.mu_r;
+  spec.seed = o.seed;
+  spec.tilt_rate_deg_s = o.tilt_rate_deg_s;
+  spec.start_deg = o.start_deg;
+  spec.h = o.hOr(2e-3);
+  spec.threads = o.threads;
+  spec.progress = [](const char* phase, double angle, double slide, const StepStats& st) {
+    if (std::string(phase) == "tilt")
+      std::fprintf(stderr, "berm_sim: tilt-box: %.2f deg, slide %.2f mm, %u contacts, %d sweeps, residual %.2g m/s\n",
+                   angle, 1e3 * slide, st.solve.sphere_contacts, st.solve.iterations, st.solve.residual);
+    else
+      std::fprintf(stderr, "berm_sim: tilt-box: %s\n", phase);
+  };
+  std::fprintf(stderr, "berm_sim: tilt-box: mu_s %g, mu_r %g, PSD x %g, %g deg/s, h = %g s, %d thread(s)\n",
+               spec.mu_s, spec.mu_r, spec.psd_scale, spec.tilt_rate_deg_s, spec.h, o.threads);
+  const TiltBoxResult r = runTiltBox(spec);
+  const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
+  const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
+  std::printf(
+      "{\"validation\": \"tilt-box\", \"tilt_deg\": %.2f, \"onset_deg\": %.2f, \"slid\": %s, \"mu_s\": %g, "
+      "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
+      "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
+      "\"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
+      "\"slide_threshold_m\": %g, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
+      "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
+      r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
+      (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
+      r.rock_mass_kg, r.frame_mass_kg, r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
+      spec.slide_threshold_m, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
+      calibrated ? (in_band ? "true" : "false") : "null");
+  std::fflush(stdout);
+  // Other friction pairs are a parameter study, not a check: only a rig that
+  // never slid fails them.
+  return calibrated ? in_band : r.slid;
 }
 
 int validate(int argc, char** argv) {
@@ -191,12 +324,49 @@ int validate(int argc, char** argv) {
       if (!(o.duration_s >= 1 && o.duration_s <= 600)) usageError("--duration must be in [1, 600] s");
     } else if (a == "--samples") {
       o.samples = true;
+    } else if (a == "--seed") {
+      const double v = parseNumber(a, value());
+      if (v < 0 || v != std::floor(v) || v > 9e15) usageError("--seed must be a non-negative integer");
+      o.seed = static_cast<std::uint64_t>(v);
+    } else if (a == "--psd") {
+      o.psd_file = value();
+    } else if (a == "--psd-scale") {
+      o.psd_scale = parseNumber(a, value());
+      if (!(o.psd_scale > 0 && o.psd_scale <= 1)) usageError("--psd-scale must be in (0, 1]");
+    } else if (a == "--materials") {
+      o.materials_file = value();
+    } else if (a == "--geometry") {
+      o.geometry = value();
+      if (o.geometry != "Tri" && o.geometry != "Tra1" && o.geometry != "Tra2")
+        usageError("--geometry must be Tri, Tra1 or Tra2");
+    } else if (a == "--height") {
+      o.height_m = parseNumber(a, value());
+      if (!(o.height_m > 0 && o.height_m <= 10)) usageError("--height must be in (0, 10] m");
+    } else if (a == "--length") {
+      o.length_m = parseNumber(a, value());
+      if (!(o.length_m > 0 && o.length_m <= 200)) usageError("--length must be in (0, 200] m");
+    } else if (a == "--save") {
+      o.save_file = value();
+    } else if (a == "--mu-s") {
+      o.mu_s = parseNumber(a, value());
+      if (!(o.mu_s >= 0 && o.mu_s <= 2)) usageError("--mu-s must be in [0, 2]");
+    } else if (a == "--mu-r") {
+      o.mu_r = parseNumber(a, value());
+      if (!(o.mu_r >= 0 && o.mu_r <= 1)) usageError("--mu-r must be in [0, 1]");
+    } else if (a == "--tilt-rate") {
+      o.tilt_rate_deg_s = parseNumber(a, value());
+      if (!(o.tilt_rate_deg_s > 0 && o.tilt_rate_deg_s <= 30)) usageError("--tilt-rate must be in (0, 30] deg/s");
+    } else if (a == "--start-deg") {
+      o.start_deg = parseNumber(a, value());
+      if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");
     } else if (!a.empty() && a[0] == '-') {
       usageError("unknown option '" + a + "'");
-    } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line") {
+    } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line" ||
+               a == "berm-relax" || a == "tilt-box") {
       o.names.push_back(a);
     } else {
-      usageError("unknown validation '" + a + "' (truck-static, coast-down, suspension-drop, straight-line)");
+      usageError("unknown validation '" + a +
+                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box)");
     }
   }
   if (o.names.empty()) o.names = {"truck-static", "coast-down", "suspension-drop", "straight-line"};
@@ -206,6 +376,8 @@ int validate(int argc, char** argv) {
     if (n == "coast-down") pass = printCoastDown(o) && pass;
     if (n == "suspension-drop") pass = printSuspensionDrop(o) && pass;
     if (n == "straight-line") pass = printStraightLine(o) && pass;
+    if (n == "berm-relax") pass = printBermRelax(o) && pass;
+    if (n == "tilt-box") pass = printTiltBox(o) && pass;
   }
   return pass ? 0 : 1;
 }

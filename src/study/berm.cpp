@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "berm_sim/study/mould_fill.h"
 #include "berm_sim/study/psd_sampler.h"
 
 namespace berm_sim {
@@ -19,9 +19,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 double deg2rad(double d) { return d * kDeg; }
-
-/// Uniform double in [0, 1) from the raw 64-bit output (platform independent).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -60,81 +57,6 @@ void addSceneShapes(World& w, const BermGeometry& g, const BermMaterials& mats, 
     addPlane(w, l.normal, l.offset, mats.mould);
     addPlane(w, r.normal, r.offset, mats.mould);
   }
-}
-
-double kePerParticle(const World& w) {
-  const std::size_t n = w.particles().size();
-  return n ? w.kineticEnergy() / static_cast<double>(n) : 0.0;
-}
-
-/// Steps until at least min_s has passed and the KE per particle is below
-/// `thr`, or max_s has passed. Returns the simulated time.
-double settle(World& w, double thr, double min_s, double max_s) {
-  const double t0 = w.time();
-  while (w.time() - t0 < max_s - 1e-12) {
-    w.step();
-    if (w.time() - t0 >= min_s - 1e-12 && kePerParticle(w) < thr) break;
-  }
-  return w.time() - t0;
-}
-
-/// A uniform grid over the mould's bounding box for the insertion overlap test.
-class InsertGrid {
- public:
-  InsertGrid(const Vec3& lo, const Vec3& hi, double cell) : lo_(lo), cell_(cell) {
-    for (int k = 0; k < 3; ++k) n_[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k]) / cell)));
-    cells_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], {});
-  }
-  void insert(const Vec3& c, double r) {
-    const std::uint32_t id = static_cast<std::uint32_t>(c_.size());
-    c_.push_back(c);
-    r_.push_back(r);
-    cells_[index(cellOf(c, 0), cellOf(c, 1), cellOf(c, 2))].push_back(id);
-  }
-  /// True if a sphere (c, r) keeps at least `gap` from every stored sphere.
-  /// Valid for r and stored radii up to cell / 2.
-  bool free(const Vec3& c, double r, double gap) const {
-    const int i0 = cellOf(c, 0), j0 = cellOf(c, 1), k0 = cellOf(c, 2);
-    for (int i = std::max(0, i0 - 1); i <= std::min(n_[0] - 1, i0 + 1); ++i)
-      for (int j = std::max(0, j0 - 1); j <= std::min(n_[1] - 1, j0 + 1); ++j)
-        for (int k = std::max(0, k0 - 1); k <= std::min(n_[2] - 1, k0 + 1); ++k)
-          for (std::uint32_t id : cells_[index(i, j, k)]) {
-            const double s = r + r_[id] + gap;
-            if ((c_[id] - c).squaredNorm() < s * s) return false;
-          }
-    return true;
-  }
-
- private:
-  int cellOf(const Vec3& c, int k) const {
-    const int i = static_cast<int>(std::floor((c[k] - lo_[k]) / cell_));
-    return std::min(n_[k] - 1, std::max(0, i));
-  }
-  std::size_t index(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * n_[1] + j) * n_[2] + k;
-  }
-  Vec3 lo_;
-  double cell_;
-  int n_[3];
-  std::vector<std::vector<std::uint32_t>> cells_;
-  std::vector<Vec3> c_;
-  std::vector<double> r_;
-};
-
-Particles filterParticles(const Particles& p, const std::vector<bool>& keep) {
-  Particles q;
-  q.reserve(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!keep[i]) continue;
-    q.x.push_back(p.x[i]);
-    q.v.push_back(p.v[i]);
-    q.w.push_back(p.w[i]);
-    q.radius.push_back(p.radius[i]);
-    q.inv_mass.push_back(p.inv_mass[i]);
-    q.inv_inertia.push_back(p.inv_inertia[i]);
-    q.material.push_back(p.material[i]);
-  }
-  return q;
 }
 
 struct LineFit {
@@ -322,85 +244,43 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   if (d_max >= g.height || d_max >= g.length)
     throw std::invalid_argument("generateBerm: the largest particle (" + fmt(d_max) +
                                 " m) does not fit the mould height or length");
-  double mean_mass = 0.0;
-  for (double d : diam) mean_mass += spec.psd.density * kPi / 6.0 * d * d * d;
-  mean_mass /= static_cast<double>(diam.size());
-  const double thr = spec.ke_threshold_j_per_particle > 0.0 ? spec.ke_threshold_j_per_particle
-                                                           : 1e-6 * std::abs(settings.gravity.z()) * mean_mass;
+  const double thr = spec.ke_threshold_j_per_particle > 0.0
+                        ? spec.ke_threshold_j_per_particle
+                        : defaultKeThreshold(diam, spec.psd.density, settings.gravity.z());
   rep.ke_threshold_j_per_particle = thr;
 
-  // --- fill rounds in the mould ---
-  auto mould = std::make_unique<World>(settings);
-  mould->materials() = world.materials();
-  addSceneShapes(*mould, g, mats, true);
-  const double a = deg2rad(g.batter_deg), cot = 1.0 / std::tan(a), half_w = 0.5 * g.baseWidth();
-  std::mt19937_64 rng(spec.seed ^ 0x6a09e667f3bcc909ull);
-  std::vector<std::uint32_t> pending(diam.size());
-  std::iota(pending.begin(), pending.end(), 0u);
-  const Vec3 box_lo(-half_w, 0.0, 0.0), box_hi(half_w, g.length, g.height);
-  while (!pending.empty() && rep.fill_s < spec.max_fill_s) {
-    // Largest first: random insertion packs best that way, and within a round
-    // the positions are uniform, so there is no layering by size.
-    std::stable_sort(pending.begin(), pending.end(),
-                     [&](std::uint32_t i, std::uint32_t j) { return diam[i] > diam[j]; });
-    InsertGrid grid(box_lo, box_hi, d_max);
-    const Particles& p = mould->particles();
-    for (std::size_t i = 0; i < p.size(); ++i) grid.insert(p.x[i], p.radius[i]);
-    std::vector<std::uint32_t> left_over;
-    std::size_t placed = 0;
-    for (std::uint32_t id : pending) {
-      const double r = 0.5 * diam[id], gap = 1e-3 * diam[id];
-      bool ok = false;
-      Vec3 c;
-      for (int t = 0; t < spec.insert_attempts && !ok; ++t) {
-        const double x = -half_w + 2.0 * half_w * uniform01(rng);
-        const double y = r + (g.length - 2.0 * r) * uniform01(rng);
-        const double z = r + (g.height - 2.0 * r) * uniform01(rng);
-        if (std::abs(x) > half_w - z * cot - r / std::sin(a)) continue;  // outside a flank
-        c = Vec3(x, y, z);
-        ok = grid.free(c, r, gap);
-      }
-      if (ok) {
-        grid.insert(c, r);
-        mould->particles().add(c, r, spec.psd.density, mats.rock);
-        ++placed;
-      } else {
-        left_over.push_back(id);
-      }
-    }
-    ++rep.fill_rounds;
-    pending.swap(left_over);
-    if (placed == 0) break;
-    const double remaining = spec.max_fill_s - rep.fill_s;
-    rep.fill_s += settle(*mould, thr, std::min(spec.min_round_s, remaining), std::min(spec.max_round_s, remaining));
-  }
-  rep.unplaced = pending.size();
-
-  // --- trim above the crest, settle once more in a fresh mould ---
-  {
-    const Particles& p = mould->particles();
-    std::vector<bool> keep(p.size(), true);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.x[i].z() > g.height) {
-        keep[i] = false;
-        ++rep.removed_above_crest;
-      }
-    }
-    Particles kept = filterParticles(p, keep);
-    rep.fill_steps += mould->stepCount();
-    mould = std::make_unique<World>(settings);
-    mould->materials() = world.materials();
-    addSceneShapes(*mould, g, mats, true);
-    mould->particles() = std::move(kept);
-    rep.fill_s += settle(*mould, thr, spec.final_settle_s, std::max(spec.final_settle_s, spec.max_round_s));
-    rep.fill_steps += mould->stepCount();
-  }
+  // --- fill the mould, trim above the crest, settle ---
+  MouldSpec ms;
+  PlaneGeom left, right;
+  flankPlanes(g, left, right);
+  ms.planes = {left, right};  // terrain and end walls: the sampling box keeps spheres inside
+  const double half_w = 0.5 * g.baseWidth();
+  ms.box_lo = Vec3(-half_w, 0.0, 0.0);
+  ms.box_hi = Vec3(half_w, g.length, g.height);
+  ms.trim_z = g.height;
+  ms.add_shapes = [&](World& w) { addSceneShapes(w, g, mats, true); };
+  ms.density = spec.psd.density;
+  ms.material = mats.rock;
+  ms.seed = spec.seed;
+  ms.insert_attempts = spec.insert_attempts;
+  ms.ke_threshold_j = thr;
+  ms.min_round_s = spec.min_round_s;
+  ms.max_round_s = spec.max_round_s;
+  ms.max_fill_s = spec.max_fill_s;
+  ms.final_settle_s = spec.final_settle_s;
+  MouldFillReport fr;
+  Particles filled = fillMould(ms, diam, settings, world.materials(), fr);
+  rep.fill_rounds = fr.rounds;
+  rep.unplaced = fr.unplaced;
+  rep.removed_above_crest = fr.removed_above;
+  rep.fill_s = fr.fill_s;
+  rep.fill_steps = fr.steps;
 
   // --- remove the flanks: the caller's world gets terrain, end walls, particles ---
-  buildBermWorld(world, g, mould->particles(), mats);
-  mould.reset();
+  buildBermWorld(world, g, filled, mats);
+  filled = Particles();
   const std::uint64_t s0 = world.stepCount();
-  rep.relax_s = settle(world, thr, spec.min_relax_s, spec.max_relax_s);
+  rep.relax_s = settleWorld(world, thr, spec.min_relax_s, spec.max_relax_s);
   rep.relax_steps = world.stepCount() - s0;
   rep.final_ke_per_particle_j = kePerParticle(world);
 

@@ -1,21 +1,12 @@
 // The truck-on-terrain scene (truck_scene.h).
 #include "berm_sim/study/truck_scene.h"
 
-#include "berm_sim/assets/package_path.h"
 #include "berm_sim/assets/robot_model.h"
-
-#ifndef BERM_SIM_SOURCE_DIR
-#define BERM_SIM_SOURCE_DIR ""
-#endif
+#include "berm_sim/study/package_files.h"
 
 namespace berm_sim {
 
-std::string defaultTruckConfigFile() {
-  if (packageFallbackRoot("berm_sim").empty() && std::string(BERM_SIM_SOURCE_DIR).size() > 0) {
-    setPackageFallbackRoot("berm_sim", BERM_SIM_SOURCE_DIR);
-  }
-  return resolveUri("package://berm_sim/config/truck.yaml", "", "default truck configuration");
-}
+std::string defaultTruckConfigFile() { return packageFile("config/truck.yaml", "default truck configuration"); }
 
 World::Settings truckWorldSettings() {
   World::Settings s;

@@ -181,9 +181,29 @@ class World {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
   std::vector<std::uint64_t> color_masks_;
   std::vector<std::uint32_t> color_count_;
+  /// A contact's impulses kept for the next step's warm start, in world
+  /// axes: the tangent basis is rebuilt from the normal every step and may
+  /// turn (or switch branch) as the normal turns, so friction and rolling
+  /// impulses are stored as vectors and projected onto the new basis.
   struct StoredImpulse {
     std::uint64_t key;
-    double lambda[6];
+    double normal;  // lambda_n [N s]
+    Vec3 friction;  // lambda_t1 t1 + lambda_t2 t2 [N s]
+    Vec3 rolling;   // lambda_r1 t1 + lambda_r2 t2 + lambda_tw n [N m s]
+    void store(std::uint64_t k, const Vec3& n, const Vec3& t1, const Vec3& t2, const double* lambda) {
+      key = k;
+      normal = lambda[0];
+      friction = lambda[1] * t1 + lambda[2] * t2;
+      rolling = lambda[3] * t1 + lambda[4] * t2 + lambda[5] * n;
+    }
+    void restore(const Vec3& n, const Vec3& t1, const Vec3& t2, double* lambda) const {
+      lambda[0] = normal;
+      lambda[1] = friction.dot(t1);
+      lambda[2] = friction.dot(t2);
+      lambda[3] = rolling.dot(t1);
+      lambda[4] = rolling.dot(t2);
+      lambda[5] = rolling.dot(n);
+    }
   };
   std::vector<StoredImpulse> prev_pp_, prev_ps_, prev_body_;  // sorted by key
   SolverProblem problem_;

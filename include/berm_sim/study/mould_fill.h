@@ -1,0 +1,68 @@
+// Filling a convex mould with particles and settling them: the first stage of
+// berm generation (berm.h) and of the tilt-box sample (tilt_box.h).
+//
+// The mould is the intersection of half-spaces {x : n . x >= offset} (the
+// planes' normals point into the mould), inside an axis-aligned sampling box.
+// fillMould() inserts the diameters in rounds by random sequential insertion:
+// every pending particle gets up to `insert_attempts` random centres in the
+// box, keeps the first whose sphere lies inside every plane and overlaps no
+// other particle, and the round then settles (settleWorld) until the kinetic
+// energy per particle is below the threshold or max_round_s. Particles that
+// did not fit wait for the next round; rounds repeat until all are placed, a
+// round places nothing, or the fill time reaches max_fill_s. Finally the
+// particles whose centre lies above trim_z are removed and the rest settles
+// once more in a fresh mould world (no stale contacts with removed ones).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "berm_sim/core/world.h"
+
+namespace berm_sim {
+
+/// Kinetic energy per particle of a world [J] (0 without particles).
+double kePerParticle(const World& w);
+
+/// Steps until at least min_s has passed and the kinetic energy per particle
+/// is below `ke_threshold_j`, or max_s has passed. Returns the simulated time.
+double settleWorld(World& w, double ke_threshold_j, double min_s, double max_s);
+
+/// The default settling threshold: 1e-6 g m_mean x 1 m per particle (rms
+/// speed ~4 mm/s), m_mean the mean mass of spheres of `diameters`.
+double defaultKeThreshold(const std::vector<double>& diameters, double density, double gravity);
+
+/// The particles whose `keep` flag is set, in order.
+Particles filterParticles(const Particles& p, const std::vector<bool>& keep);
+
+struct MouldSpec {
+  std::vector<PlaneGeom> planes;   // the mould's walls, normals inward
+  Vec3 box_lo = Vec3::Zero(), box_hi = Vec3::Zero();  // sampling box
+  double trim_z = 0.0;             // centres above this are removed at the end
+  /// Adds the mould's collision shapes to a (fresh, empty) world.
+  std::function<void(World&)> add_shapes;
+  double density = 2600.0;         // [kg/m^3]
+  std::uint16_t material = 0;      // particle material
+  std::uint64_t seed = 1;
+  int insert_attempts = 300;
+  double ke_threshold_j = 0.0;     // per particle; must be > 0
+  double min_round_s = 0.15, max_round_s = 1.0, max_fill_s = 6.0;
+  double final_settle_s = 0.1;     // after trimming, at least [s]
+};
+
+struct MouldFillReport {
+  int rounds = 0;
+  std::size_t unplaced = 0;        // diameters that never fitted
+  std::size_t removed_above = 0;   // trimmed above trim_z
+  double fill_s = 0.0;             // simulated time, rounds and final settle [s]
+  std::uint64_t steps = 0;
+};
+
+/// Fills the mould with `diameters` (any order; inserted largest first) and
+/// returns the settled particles. `settings` and `materials` configure the
+/// mould world. Deterministic for the seed, settings and thread count.
+Particles fillMould(const MouldSpec& spec, const std::vector<double>& diameters, const World::Settings& settings,
+                    const MaterialTable& materials, MouldFillReport& report);
+
+}  // namespace berm_sim

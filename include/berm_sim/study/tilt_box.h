@@ -1,0 +1,95 @@
+// The tilt-box calibration test (model.md section 3).
+//
+// Rig: two stacked square compartments, inside 0.72 m x 0.72 m, each 0.2 m
+// high, walls 0.035 m thick. The lower compartment (floor and four walls) is
+// a kinematic body; the upper one is a frame of four walls without a floor,
+// standing on the lower walls. The upper frame is held by frictionless guides
+// (the core has no box-box contact, and guides keep the failure in the
+// material, not at the frames' rims): it slides along the tilt direction and
+// may rise off its seat, as the shear zone dilates, but neither sinks below
+// it nor turns. It moves only when the rock in it shears off the rock below
+// the interface.
+//
+// Procedure (runTiltBox):
+//   1. Fill. Diameters from the PSD (normally the study's curve x 0.1) for
+//      the rig's inside volume (0.72 x 0.72 x 0.4 m) times packing_guess,
+//      inserted and settled in a box of planes with the rig's rough surface
+//      material (fillMould), trimmed at the top of the upper compartment.
+//   2. Rest. The particles move to the rig (boxes instead of planes) and
+//      settle at 0 deg.
+//   3. Tilt. The lower compartment turns at a constant rate about the y axis
+//      through the centre of the interface (x goes downhill); the upper
+//      frame follows through the guide and the rock. Every step the frame's
+//      slide along the guide, relative to the lower compartment, is read.
+//      The tilt angle is the angle at which the slide first exceeds
+//      slide_threshold_m; onset_deg the angle at which it first exceeds
+//      onset_threshold_m. The run stops at the slide or at max_tilt_deg.
+//
+// Materials: rock-rock from the materials config with mu_s and mu_r
+// overridden; the box surfaces use the config's "terrain" pair with rock
+// (rough: friction 1.0, rolling 0.5), so the failure runs through the rock.
+// The frame's mass is that of plywood walls (frame_density, 600 kg/m^3:
+// 12.8 kg against ~160 kg of rock in it) and counts in the driving force.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "berm_sim/assets/materials_config.h"
+#include "berm_sim/assets/psd.h"
+#include "berm_sim/core/world.h"
+
+namespace berm_sim {
+
+struct TiltBoxSpec {
+  Psd psd;                       // as used (already scaled)
+  double psd_scale = 0.1;        // recorded only
+  MaterialsConfig materials;     // must name "rock" and "terrain"
+  double mu_s = 0.5;             // rock-rock surface friction
+  double mu_r = 0.2;             // rock-rock rolling resistance
+  std::uint64_t seed = 1;
+  double inside = 0.72;          // inside width of both compartments [m]
+  double compartment_height = 0.2;  // [m]
+  double wall = 0.035;           // wall thickness [m]
+  double frame_density = 600.0;  // upper frame walls [kg/m^3]
+  double packing_guess = 0.6;
+  double tilt_rate_deg_s = 2.0;  // constant tilt rate [deg/s]
+  double start_deg = 0.0;        // the rig is set to this angle before the rest phase
+  double max_tilt_deg = 70.0;    // give up here
+  double slide_threshold_m = 0.01;
+  double onset_threshold_m = 0.001;
+  double h = 2e-3;               // time step [s]
+  int iterations = 100;          // PGS sweeps, at most
+  double tolerance = 1e-4;       // PGS tolerance [m/s]
+  int threads = 1;
+  /// Called about every `progress_interval_s` of simulated tilt (and once
+  /// at the start of the fill and rest phases): phase ("fill", "rest",
+  /// "tilt"), tilt angle [deg], slide [m], the last step's statistics.
+  std::function<void(const char* phase, double angle_deg, double slide_m, const StepStats& last)> progress;
+  double progress_interval_s = 0.5;
+};
+
+struct TiltBoxResult {
+  bool slid = false;             // the slide threshold was reached
+  double tilt_deg = 0.0;         // angle at slide_threshold_m (max_tilt_deg if !slid)
+  double onset_deg = 0.0;        // angle at onset_threshold_m (0 if never)
+  std::size_t particles = 0;
+  std::size_t particles_upper = 0;   // centre above the interface after the rest phase
+  std::size_t unplaced = 0;
+  double packing_fraction = 0.0; // solid volume / inside volume (0.72^2 x 0.4)
+  double rock_mass_kg = 0.0;
+  double frame_mass_kg = 0.0;
+  double d_min_m = 0.0, d_max_m = 0.0;
+  double max_lift_m = 0.0;       // highest rise of the frame off its seat (dilation) [m]
+  double fill_s = 0.0, rest_s = 0.0, tilt_s = 0.0;  // simulated time per phase [s]
+  std::uint64_t steps = 0;
+  double mean_iterations = 0.0;  // PGS sweeps per step during the tilt
+  double wall_s = 0.0;
+};
+
+/// Runs the tilt-box test. Throws std::invalid_argument on a bad spec and
+/// NumericalBlowUp when the simulation blows up.
+TiltBoxResult runTiltBox(const TiltBoxSpec& spec);
+
+}  // namespace berm_sim

@@ -1,0 +1,182 @@
+#include "berm_sim/study/mould_fill.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+namespace berm_sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Uniform double in [0, 1) from the raw 64-bit output (platform independent).
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+/// A uniform grid over the mould's bounding box for the insertion overlap test.
+class InsertGrid {
+ public:
+  InsertGrid(const Vec3& lo, const Vec3& hi, double cell) : lo_(lo), cell_(cell) {
+    for (int k = 0; k < 3; ++k) n_[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k]) / cell)));
+    cells_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], {});
+  }
+  void insert(const Vec3& c, double r) {
+    const std::uint32_t id = static_cast<std::uint32_t>(c_.size());
+    c_.push_back(c);
+    r_.push_back(r);
+    cells_[index(cellOf(c, 0), cellOf(c, 1), cellOf(c, 2))].push_back(id);
+  }
+  /// True if a sphere (c, r) keeps at least `gap` from every stored sphere.
+  /// Valid for r and stored radii up to cell / 2.
+  bool free(const Vec3& c, double r, double gap) const {
+    const int i0 = cellOf(c, 0), j0 = cellOf(c, 1), k0 = cellOf(c, 2);
+    for (int i = std::max(0, i0 - 1); i <= std::min(n_[0] - 1, i0 + 1); ++i)
+      for (int j = std::max(0, j0 - 1); j <= std::min(n_[1] - 1, j0 + 1); ++j)
+        for (int k = std::max(0, k0 - 1); k <= std::min(n_[2] - 1, k0 + 1); ++k)
+          for (std::uint32_t id : cells_[index(i, j, k)]) {
+            const double s = r + r_[id] + gap;
+            if ((c_[id] - c).squaredNorm() < s * s) return false;
+          }
+    return true;
+  }
+
+ private:
+  int cellOf(const Vec3& c, int k) const {
+    const int i = static_cast<int>(std::floor((c[k] - lo_[k]) / cell_));
+    return std::min(n_[k] - 1, std::max(0, i));
+  }
+  std::size_t index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(i) * n_[1] + j) * n_[2] + k;
+  }
+  Vec3 lo_;
+  double cell_;
+  int n_[3];
+  std::vector<std::vector<std::uint32_t>> cells_;
+  std::vector<Vec3> c_;
+  std::vector<double> r_;
+};
+
+}  // namespace
+
+Particles filterParticles(const Particles& p, const std::vector<bool>& keep) {
+  Particles q;
+  q.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!keep[i]) continue;
+    q.x.push_back(p.x[i]);
+    q.v.push_back(p.v[i]);
+    q.w.push_back(p.w[i]);
+    q.radius.push_back(p.radius[i]);
+    q.inv_mass.push_back(p.inv_mass[i]);
+    q.inv_inertia.push_back(p.inv_inertia[i]);
+    q.material.push_back(p.material[i]);
+  }
+  return q;
+}
+
+double kePerParticle(const World& w) {
+  const std::size_t n = w.particles().size();
+  return n ? w.kineticEnergy() / static_cast<double>(n) : 0.0;
+}
+
+double settleWorld(World& w, double thr, double min_s, double max_s) {
+  const double t0 = w.time();
+  while (w.time() - t0 < max_s - 1e-12) {
+    w.step();
+    if (w.time() - t0 >= min_s - 1e-12 && kePerParticle(w) < thr) break;
+  }
+  return w.time() - t0;
+}
+
+double defaultKeThreshold(const std::vector<double>& diameters, double density, double gravity) {
+  if (diameters.empty()) return 0.0;
+  double mean_mass = 0.0;
+  for (double d : diameters) mean_mass += density * kPi / 6.0 * d * d * d;
+  mean_mass /= static_cast<double>(diameters.size());
+  return 1e-6 * std::abs(gravity) * mean_mass;
+}
+
+Particles fillMould(const MouldSpec& spec, const std::vector<double>& diam, const World::Settings& settings,
+                    const MaterialTable& materials, MouldFillReport& rep) {
+  if (diam.empty()) throw std::invalid_argument("fillMould: no particles");
+  if (!(spec.ke_threshold_j > 0.0)) throw std::invalid_argument("fillMould: the KE threshold must be > 0");
+  if (!spec.add_shapes) throw std::invalid_argument("fillMould: no mould shapes");
+  const double d_max = *std::max_element(diam.begin(), diam.end());
+  const Vec3 span = spec.box_hi - spec.box_lo;
+  if (!(span.minCoeff() > d_max))
+    throw std::invalid_argument("fillMould: the sampling box is smaller than the largest particle");
+  rep = MouldFillReport();
+
+  auto newMould = [&]() {
+    auto w = std::make_unique<World>(settings);
+    w->materials() = materials;
+    spec.add_shapes(*w);
+    return w;
+  };
+  auto inside = [&](const Vec3& c, double r) {
+    for (const PlaneGeom& p : spec.planes)
+      if (p.normal.dot(c) - p.offset < r) return false;
+    return true;
+  };
+
+  std::unique_ptr<World> mould = newMould();
+  std::mt19937_64 rng(spec.seed ^ 0x6a09e667f3bcc909ull);
+  std::vector<std::uint32_t> pending(diam.size());
+  std::iota(pending.begin(), pending.end(), 0u);
+  while (!pending.empty() && rep.fill_s < spec.max_fill_s) {
+    // Largest first: random insertion packs best that way, and within a round
+    // the positions are uniform, so there is no layering by size.
+    std::stable_sort(pending.begin(), pending.end(),
+                     [&](std::uint32_t i, std::uint32_t j) { return diam[i] > diam[j]; });
+    InsertGrid grid(spec.box_lo, spec.box_hi, d_max);
+    const Particles& p = mould->particles();
+    for (std::size_t i = 0; i < p.size(); ++i) grid.insert(p.x[i], p.radius[i]);
+    std::vector<std::uint32_t> left_over;
+    std::size_t placed = 0;
+    for (std::uint32_t id : pending) {
+      const double r = 0.5 * diam[id], gap = 1e-3 * diam[id];
+      bool ok = false;
+      Vec3 c;
+      for (int t = 0; t < spec.insert_attempts && !ok; ++t) {
+        for (int k = 0; k < 3; ++k) c[k] = spec.box_lo[k] + r + (span[k] - 2.0 * r) * uniform01(rng);
+        ok = inside(c, r) && grid.free(c, r, gap);
+      }
+      if (ok) {
+        grid.insert(c, r);
+        mould->particles().add(c, r, spec.density, spec.material);
+        ++placed;
+      } else {
+        left_over.push_back(id);
+      }
+    }
+    ++rep.rounds;
+    pending.swap(left_over);
+    if (placed == 0) break;
+    const double remaining = spec.max_fill_s - rep.fill_s;
+    rep.fill_s += settleWorld(*mould, spec.ke_threshold_j, std::min(spec.min_round_s, remaining),
+                              std::min(spec.max_round_s, remaining));
+  }
+  rep.unplaced = pending.size();
+
+  const Particles& p = mould->particles();
+  std::vector<bool> keep(p.size(), true);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.x[i].z() > spec.trim_z) {
+      keep[i] = false;
+      ++rep.removed_above;
+    }
+  }
+  Particles kept = filterParticles(p, keep);
+  rep.steps += mould->stepCount();
+  mould = newMould();
+  mould->particles() = std::move(kept);
+  rep.fill_s += settleWorld(*mould, spec.ke_threshold_j, spec.final_settle_s,
+                            std::max(spec.final_settle_s, spec.max_round_s));
+  rep.steps += mould->stepCount();
+  return std::move(mould->particles());
+}
+
+}  // namespace berm_sim
