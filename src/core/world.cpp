@@ -18,47 +18,6 @@ double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-/// World-space bounding box of a shape placed at `pose`.
-Aabb shapeBounds(const Shape& s, const Pose& pose) {
-  Aabb box;
-  const Mat3 r = pose.rot.toRotationMatrix();
-  switch (s.type) {
-    case ShapeType::Sphere:
-      box.lo = pose.pos.array() - s.radius;
-      box.hi = pose.pos.array() + s.radius;
-      break;
-    case ShapeType::Box: {
-      const Vec3 e = r.cwiseAbs() * s.half_extents;
-      box.lo = pose.pos - e;
-      box.hi = pose.pos + e;
-      break;
-    }
-    case ShapeType::Cylinder: {
-      const Vec3 a = r.col(2);
-      Vec3 e;
-      for (int k = 0; k < 3; ++k) {
-        e[k] = s.radius * std::sqrt(std::max(0.0, 1.0 - a[k] * a[k])) + s.half_height * std::abs(a[k]);
-      }
-      box.lo = pose.pos - e;
-      box.hi = pose.pos + e;
-      break;
-    }
-    case ShapeType::Mesh: {
-      const Aabb& lb = s.mesh->localBounds();
-      for (int c = 0; c < 8; ++c) {
-        const Vec3 corner((c & 1) ? lb.hi.x() : lb.lo.x(), (c & 2) ? lb.hi.y() : lb.lo.y(),
-                          (c & 4) ? lb.hi.z() : lb.lo.z());
-        box.grow(pose.apply(corner));
-      }
-      break;
-    }
-    case ShapeType::Plane:
-      box.lo = Vec3::Constant(-1e300);
-      box.hi = Vec3::Constant(1e300);
-      break;
-  }
-  return box;
-}
 
 PlaneGeom worldPlane(const Shape& s, const Pose& pose) {
   PlaneGeom p;

@@ -2,6 +2,7 @@
 //
 //   berm_sim validate [truck-static] [coast-down] [suspension-drop] [straight-line]
 //                     [berm-relax] [tilt-box] [options]
+//   berm_sim run [options]                      (run_command.cpp)
 //
 // Prints one JSON object per validation on stdout; progress goes to stderr.
 // Exit status: 0 all checks passed, 1 a check failed, 2 bad usage, 3 an
@@ -22,6 +23,8 @@
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/tilt_box.h"
 #include "berm_sim/study/truck_validation.h"
+#include "cli.h"
+#include "commands.h"
 
 namespace {
 
@@ -29,6 +32,7 @@ using namespace berm_sim;
 
 const char* kUsage =
     "usage: berm_sim validate [NAME...] [options]\n"
+    "       berm_sim run [options]      (one truck-berm run; berm_sim run --help)\n"
     "\n"
     "Validations (default: the four truck validations; the rock ones are named):\n"
     "  truck-static   static weight distribution on flat terrain, empty and loaded\n"
@@ -67,20 +71,13 @@ const char* kUsage =
     "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"
     "  --tilt-rate D  tilt-box: tilt rate (default 2 deg/s)\n"
     "  --start-deg D  tilt-box: angle the rig is set to before tilting (default 0)\n"
+    "  --iterations N berm-relax, tilt-box: PGS sweeps per step, at most (default 50)\n"
     "  (--h defaults: 0.001 s for the truck, 0.005 s berm-relax, 0.002 s tilt-box)\n"
     "  -h, --help     this text\n";
 
-[[noreturn]] void usageError(const std::string& msg) {
-  std::fprintf(stderr, "berm_sim: %s\n\n%s", msg.c_str(), kUsage);
-  std::exit(2);
-}
+[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kUsage); }
 
-double parseNumber(const std::string& opt, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v)) usageError(opt + ": not a number: '" + text + "'");
-  return v;
-}
+double parseNumber(const std::string& opt, const char* text) { return cli::parseNumber(opt, text, kUsage); }
 
 struct Options {
   std::vector<std::string> names;
@@ -97,6 +94,7 @@ struct Options {
   double height_m = 2.0, length_m = 30.0;
   double mu_s = 0.5, mu_r = 0.2;
   double tilt_rate_deg_s = 2.0, start_deg = 0.0;
+  int iterations = 0;  // 0: the validation's default
   double hOr(double dflt) const { return h > 0.0 ? h : dflt; }
 };
 
@@ -222,7 +220,7 @@ bool printBermRelax(const Options& o) {
   // and v_n ~ 0.5 m/s while settling: 6e-3 s for d_min = 60 mm, scaled with
   // the PSD.
   settings.h = o.hOr(5e-3 * std::min(1.0, scale));
-  settings.iterations = 50;
+  settings.iterations = o.iterations > 0 ? o.iterations : 50;
   settings.tolerance = 1e-4;
   World world(settings);
   const BermMaterials mats = setupBermMaterials(world.materials(), materialsFor(o));
@@ -265,6 +263,7 @@ bool printTiltBox(const Options& o) {
   spec.tilt_rate_deg_s = o.tilt_rate_deg_s;
   spec.start_deg = o.start_deg;
   spec.h = o.hOr(2e-3);
+  if (o.iterations > 0) spec.iterations = o.iterations;
   spec.threads = o.threads;
   spec.progress = [](const char* phase, double angle, double slide, const StepStats& st) {
     if (std::string(phase) == "tilt")
@@ -283,12 +282,12 @@ bool printTiltBox(const Options& o) {
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
       "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
       "\"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
-      "\"slide_threshold_m\": %g, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
+      "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
       "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
       r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
       (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
       r.rock_mass_kg, r.frame_mass_kg, r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
-      spec.slide_threshold_m, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
+      spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
       calibrated ? (in_band ? "true" : "false") : "null");
   std::fflush(stdout);
   // Other friction pairs are a parameter study, not a check: only a rig that
@@ -356,6 +355,10 @@ int validate(int argc, char** argv) {
     } else if (a == "--tilt-rate") {
       o.tilt_rate_deg_s = parseNumber(a, value());
       if (!(o.tilt_rate_deg_s > 0 && o.tilt_rate_deg_s <= 30)) usageError("--tilt-rate must be in (0, 30] deg/s");
+    } else if (a == "--iterations") {
+      const double v = parseNumber(a, value());
+      if (v < 1 || v > 10000 || v != std::floor(v)) usageError("--iterations must be an integer in [1, 10000]");
+      o.iterations = static_cast<int>(v);
     } else if (a == "--start-deg") {
       o.start_deg = parseNumber(a, value());
       if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");
@@ -389,11 +392,12 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   try {
     if (cmd == "validate") return validate(argc, argv);
+    if (cmd == "run") return runCommand(argc, argv);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    usageError("unknown command '" + cmd + "' (validate)");
+    usageError("unknown command '" + cmd + "' (validate, run)");
   } catch (const berm_sim::AssetError& e) {
     std::fprintf(stderr, "berm_sim: %s\n", e.what());
     return 3;

@@ -64,6 +64,10 @@ struct Body {
   Vec3 pointVelocity(const Vec3& p) const { return v + w.cross(p - pose.pos); }
 };
 
+/// World-space bounding box of a shape placed at `pose` (conservative for
+/// meshes: the box around the local bounding box's corners).
+Aabb shapeBounds(const Shape& s, const Pose& pose);
+
 /// Mass properties of solid primitives of uniform density.
 Mat3 sphereInertia(double mass, double radius);
 Mat3 boxInertia(double mass, const Vec3& half_extents);

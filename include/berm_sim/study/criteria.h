@@ -39,6 +39,7 @@ CriteriaLines criteriaLines(const BermGeometry& geometry, const std::string& sce
 struct WheelSample {
   double t = 0.0;
   Vec3 centre = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();  // recorded, not used by the criteria
   bool berm_contact = false;
 };
 

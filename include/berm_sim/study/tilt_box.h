@@ -60,7 +60,7 @@ struct TiltBoxSpec {
   double slide_threshold_m = 0.01;
   double onset_threshold_m = 0.001;
   double h = 2e-3;               // time step [s]
-  int iterations = 100;          // PGS sweeps, at most
+  int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
   double tolerance = 1e-4;       // PGS tolerance [m/s]
   int threads = 1;
   /// Called about every `progress_interval_s` of simulated tilt (and once

@@ -1,0 +1,115 @@
+// One truck-berm run: scenarios S1-S4 of model.md section 6 (Table 9) and the
+// back analysis of section 3.
+//
+// Frame: the berm frame of berm.h (berm along y on 0 ... L, cross section in
+// x-z centred on x = 0, terrain z = 0); the truck comes from x < 0.
+//
+// Initial state (runScenario):
+//   1. The loaded (or empty) truck settles alone on flat terrain for
+//      presettle_s (tyres deflected, suspension compressed), at rest.
+//   2. The berm: loaded from a berm file or generated (berm.h) at the
+//      resolution's PSD; its smooth end walls stay for the particles only
+//      (the truck does not see them).
+//   3. The settled truck is placed with its heading from the approach angle
+//      beta (between the berm axis and the direction of travel):
+//        S1 reversing:  travel (sin b, cos b, 0), b = 90, heading -travel;
+//        S2 head-on:    heading = travel, b = 90;
+//        S3 shallow:    heading = travel, b = 10 or 30;
+//        S4 skidding:   heading +y (body parallel to the berm, b = 0), the
+//                       truck slides with velocity v (s, sqrt(1 - s^2), 0),
+//                       s the skid ratio: the component toward the berm is
+//                       s v; the wheels roll at the forward component.
+//      Its leading point (the largest x of its collision shapes) is
+//      clearance_m before the near toe; for b < 90 it is shifted along y so
+//      that it reaches the berm's centreline near mid-length.
+//   4. All bodies get the approach velocity, the wheels the matching rolling
+//      speed; the drivetrain is in neutral (free rolling).
+// Run: steps until the truck has been slower than stop_speed_m_s for
+// stop_hold_s (stopped), or it has passed C2 (or C1 in S1) and left the
+// berm's base (passed), or max_time_s. Every output_dt_s the six tyre centres
+// (position, velocity, berm contact) and the chassis pose are recorded.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "berm_sim/study/berm.h"
+#include "berm_sim/study/criteria.h"
+
+namespace berm_sim {
+
+struct ScenarioSpec {
+  std::string scenario = "S2";    // S1, S2, S3, S4, back-analysis
+  BermGeometry berm;              // type, H, B, L (batter 40 deg)
+  double speed_kmh = 20.0;        // approach (travel) speed
+  double angle_deg = std::numeric_limits<double>::quiet_NaN();  // beta; NaN: 90 (S1, S2), 30 (S3), 0 (S4)
+  double skid_ratio = 0.5;        // S4
+  std::string load_state = "loaded";
+  std::string resolution = "coarse";  // recorded; the PSD below is what is used
+  Psd psd;                        // berm PSD (already scaled) when generating
+  double psd_scale = 1.0;         // recorded
+  std::string berm_file;          // a saved berm to load instead of generating
+  std::string save_berm_file;     // when generating: save the berm here (berm file)
+  std::string materials_file;     // empty: config/materials.yaml
+  std::string truck_config;       // empty: config/truck.yaml
+  double c1_override = std::numeric_limits<double>::infinity();
+  double clearance_m = 0.5;
+  double presettle_s = 2.0;
+  double max_time_s = 20.0;
+  double stop_speed_m_s = 0.1;
+  double stop_hold_s = 0.5;
+  double output_dt_s = 0.01;
+  double h = 1e-3;
+  int iterations = 100;
+  double tolerance = 1e-4;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  /// Called every output sample: simulated time [s], chassis speed [m/s],
+  /// largest wheel x [m].
+  std::function<void(double t, double speed, double max_wheel_x)> progress;
+};
+
+/// One output sample of the chassis.
+struct ChassisSample {
+  double t = 0.0;
+  Pose pose;       // chassis centre of mass, berm frame
+  Vec3 v = Vec3::Zero();
+};
+
+struct ScenarioResult {
+  std::string scenario, berm;     // berm: geometry type
+  double height_m = 0.0, top_width_m = 0.0, length_m = 0.0, base_width_m = 0.0;
+  double speed_kmh = 0.0, angle_deg = 0.0, skid_ratio = 0.0;
+  std::string resolution;
+  double psd_scale = 1.0;
+  std::size_t particles = 0;
+  CriteriaLines lines;
+  CriteriaResult criteria;
+  bool stopped = false;           // came to rest
+  std::string end_reason;         // "stopped", "passed", "time_limit"
+  double stop_time_s = 0.0;       // simulated time at the end [s]
+  double stopping_distance_m = 0.0;  // chassis travel from release to the end [m]
+  double first_contact_t = -1.0;  // first tyre-berm contact [s] (-1: none)
+  Pose final_pose;
+  double max_penetration_m = 0.0;
+  std::uint64_t steps = 0;
+  double wall_s = 0.0;
+  std::vector<WheelTrack> wheels;
+  std::vector<ChassisSample> chassis;
+};
+
+/// Runs one scenario. Throws std::invalid_argument for a bad spec,
+/// AssetError for bad files, NumericalBlowUp on a blow-up.
+ScenarioResult runScenario(const ScenarioSpec& spec);
+
+/// The result as one JSON object (one line), with the keys of issue #5.
+std::string scenarioJson(const ScenarioResult& r);
+
+/// Writes the time series as CSV (t, then per wheel x, y, z, vx, vy, vz,
+/// contact, then the chassis x, y, z, yaw, speed), atomically.
+void writeScenarioCsv(const std::string& file, const ScenarioResult& r);
+
+}  // namespace berm_sim

@@ -1,0 +1,9 @@
+// The berm_sim commands besides `validate` (berm_sim.cpp).
+#pragma once
+
+namespace berm_sim {
+
+/// `berm_sim run ...`: one truck-berm scenario run (run_command.cpp).
+int runCommand(int argc, char** argv);
+
+}  // namespace berm_sim

@@ -1,0 +1,238 @@
+// `berm_sim run`: one truck-berm run (scenario.h). See README.md, "Command line".
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "berm_sim/assets/asset_error.h"
+#include "berm_sim/assets/berm_file.h"
+#include "berm_sim/assets/psd.h"
+#include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/package_files.h"
+#include "berm_sim/study/scenario.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace berm_sim {
+
+namespace {
+
+const char* kRunUsage =
+    "usage: berm_sim run [options]\n"
+    "\n"
+    "One run of the loaded CAT 797F against a berm (model.md sections 6 and 7).\n"
+    "Writes <out>/result.json and <out>/timeseries.csv and prints a one-line\n"
+    "summary (with --json: the result JSON as one line on stdout).\n"
+    "\n"
+    "Options (the same keys, without the dashes and with _ for -, in --file):\n"
+    "  --file FILE        a YAML file of these options; the command line overrides it\n"
+    "  --scenario S       S1 (reversing), S2 (head-on), S3 (shallow angle), S4 (skid)\n"
+    "                     (default S2)\n"
+    "  --berm T           tri, tra1, tra2 (Table 8; default tri)\n"
+    "  --height M         berm height H (default 2)\n"
+    "  --top-width M      top width B (default: 0, 1, 2 m for tri, tra1, tra2)\n"
+    "  --batter-deg D     mould batter angle (default 40)\n"
+    "  --length M         berm length (default 30 for S1/S2, 60 for S3/S4)\n"
+    "  --speed-kmh V      approach speed (default 20; at most 200)\n"
+    "  --angle-deg B      approach angle beta between berm axis and travel\n"
+    "                     (default 90 for S1/S2, 30 for S3, 0 for S4)\n"
+    "  --skid-ratio S     S4: share of the speed toward the berm (default 0.5)\n"
+    "  --load L           loaded or empty (default loaded)\n"
+    "  --resolution R     coarse (PSD x 2, quick) or full (the study's PSD); default coarse\n"
+    "  --berm-file FILE   use a saved berm instead of generating one (its geometry wins)\n"
+    "  --save-berm FILE   save the generated berm for reuse (with --berm-file)\n"
+    "  --clearance M      gap between the truck and the near toe at the start (0.5)\n"
+    "  --max-time S       simulated time limit after the release (default 20)\n"
+    "  --seed N           berm sampling seed (default 1)\n"
+    "  --threads N        solver threads (default 1)\n"
+    "  --out DIR          output folder (default runs/<scenario>_<berm>_H<h>_<v>kmh_<res>)\n"
+    "  --json             print the result JSON on stdout\n"
+    "  -h, --help         this text\n"
+    "\n"
+    "Exit status: 0 the run finished (stopped or not), 2 bad usage, 3 a rejected\n"
+    "input file or a numerical blow-up. Nothing is written for bad input.\n";
+
+[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kRunUsage); }
+
+struct RunOptions {
+  std::string scenario = "S2", berm = "tri", load = "loaded", resolution = "coarse";
+  double height = 2.0, top_width = NAN, batter = 40.0, length = NAN, speed = 20.0, angle = NAN, skid = 0.5;
+  double clearance = 0.5, max_time = 20.0;
+  std::string berm_file, save_berm, out;
+  double seed = 1, threads = 1;
+  bool json = false;
+};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// Sets one option from its name (without dashes, '-' or '_') and text.
+void setOption(RunOptions& o, const std::string& name, const std::string& v) {
+  auto number = [&]() { return cli::parseNumber("--" + name, v, kRunUsage); };
+  std::string n = name;
+  std::replace(n.begin(), n.end(), '_', '-');
+  if (n == "scenario") o.scenario = v == "back-analysis" ? v : std::string(1, 'S') + (v.size() == 2 ? v.substr(1) : v);
+  else if (n == "berm") o.berm = lower(v);
+  else if (n == "height") o.height = number();
+  else if (n == "top-width") o.top_width = number();
+  else if (n == "batter-deg") o.batter = number();
+  else if (n == "length") o.length = number();
+  else if (n == "speed-kmh") o.speed = number();
+  else if (n == "angle-deg") o.angle = number();
+  else if (n == "skid-ratio") o.skid = number();
+  else if (n == "load") o.load = v;
+  else if (n == "resolution") o.resolution = v;
+  else if (n == "berm-file") o.berm_file = v;
+  else if (n == "save-berm") o.save_berm = v;
+  else if (n == "clearance") o.clearance = number();
+  else if (n == "max-time") o.max_time = number();
+  else if (n == "seed") o.seed = number();
+  else if (n == "threads") o.threads = number();
+  else if (n == "out") o.out = v;
+  else if (n == "json") o.json = v == "true" || v == "1";
+  else usageError("unknown option '" + name + "'");
+}
+
+void check(const RunOptions& o) {
+  if (o.scenario != "S1" && o.scenario != "S2" && o.scenario != "S3" && o.scenario != "S4" &&
+      o.scenario != "back-analysis")
+    usageError("--scenario must be S1, S2, S3 or S4, got '" + o.scenario + "'");
+  if (o.berm != "tri" && o.berm != "tra1" && o.berm != "tra2") usageError("--berm must be tri, tra1 or tra2");
+  if (!(o.height > 0.0 && o.height <= 10.0)) usageError("--height must be in (0, 10] m");
+  if (!std::isnan(o.top_width) && !(o.top_width >= 0.0 && o.top_width <= 20.0)) usageError("--top-width must be in [0, 20] m");
+  if (!(o.batter > 5.0 && o.batter < 85.0)) usageError("--batter-deg must be in (5, 85) deg");
+  if (!std::isnan(o.length) && !(o.length >= 5.0 && o.length <= 200.0)) usageError("--length must be in [5, 200] m");
+  if (!(o.speed > 0.0 && o.speed <= 200.0)) usageError("--speed-kmh must be in (0, 200] km/h");
+  if (!std::isnan(o.angle) && !(o.angle >= 0.0 && o.angle <= 90.0)) usageError("--angle-deg must be in [0, 90] deg");
+  if (!(o.skid > 0.0 && o.skid < 1.0)) usageError("--skid-ratio must be in (0, 1)");
+  if (o.load != "loaded" && o.load != "empty") usageError("--load must be loaded or empty");
+  if (o.resolution != "coarse" && o.resolution != "full") usageError("--resolution must be coarse or full");
+  if (!(o.clearance >= 0.0 && o.clearance <= 20.0)) usageError("--clearance must be in [0, 20] m");
+  if (!(o.max_time > 0.0 && o.max_time <= 600.0)) usageError("--max-time must be in (0, 600] s");
+  if (o.seed < 0 || o.seed != std::floor(o.seed)) usageError("--seed must be a non-negative integer");
+  if (o.threads < 1 || o.threads > 256 || o.threads != std::floor(o.threads)) usageError("--threads must be 1-256");
+  if (!o.berm_file.empty() && !o.save_berm.empty()) usageError("--save-berm and --berm-file exclude each other");
+  if (!o.berm_file.empty()) {
+    std::ifstream f(o.berm_file);
+    if (!f) usageError("--berm-file: cannot open '" + o.berm_file + "'");
+  }
+}
+
+void mkdirs(const std::string& dir) {
+  std::string cur;
+  for (std::size_t i = 0; i <= dir.size(); ++i) {
+    if (i == dir.size() || dir[i] == '/') {
+      if (!cur.empty()) ::mkdir(cur.c_str(), 0777);
+    }
+    if (i < dir.size()) cur += dir[i];
+  }
+  struct stat st;
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw AssetError(dir, "", "cannot create the output folder");
+}
+
+void writeAtomically(const std::string& file, const std::string& text) {
+  const std::string tmp = file + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << text << "\n";
+    if (!f) throw AssetError(file, "", "cannot write");
+  }
+  if (std::rename(tmp.c_str(), file.c_str()) != 0) throw AssetError(file, "", "cannot rename into place");
+}
+
+}  // namespace
+
+int runCommand(int argc, char** argv) {
+  RunOptions o;
+  // A --file is read first, so that the command line overrides it.
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kRunUsage, stdout);
+      return 0;
+    }
+    if (a == "--file") {
+      if (i + 1 >= argc) usageError("--file needs a value");
+      const YamlNode y = YamlNode::loadFile(argv[i + 1]);
+      for (const std::string& k : y.keys()) setOption(o, k, y.child(k).asString());
+    }
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'");
+    const std::string name = a.substr(2);
+    if (name == "json") {
+      o.json = true;
+      continue;
+    }
+    if (i + 1 >= argc) usageError(a + " needs a value");
+    const std::string v = argv[++i];
+    if (name == "file") continue;
+    setOption(o, name, v);
+  }
+  check(o);
+
+  ScenarioSpec s;
+  s.scenario = o.scenario;
+  const std::string type = o.berm == "tri" ? "Tri" : o.berm == "tra1" ? "Tra1" : "Tra2";
+  const bool long_berm = o.scenario == "S3" || o.scenario == "S4";
+  s.berm = bermGeometry(type, o.height, std::isnan(o.length) ? (long_berm ? 60.0 : 30.0) : o.length);
+  if (!std::isnan(o.top_width)) s.berm.top_width = o.top_width;
+  s.berm.batter_deg = o.batter;
+  s.speed_kmh = o.speed;
+  s.angle_deg = o.angle;
+  s.skid_ratio = o.skid;
+  s.load_state = o.load;
+  s.resolution = o.resolution;
+  s.psd_scale = o.resolution == "full" ? 1.0 : 2.0;
+  const Psd base = loadPsd(packageFile("config/psd/waste_rock.yaml", "default PSD"));
+  s.psd = s.psd_scale == 1.0 ? base : scaled(base, s.psd_scale);
+  s.berm_file = o.berm_file;
+  s.save_berm_file = o.save_berm;
+  s.clearance_m = o.clearance;
+  s.max_time_s = o.max_time;
+  s.seed = static_cast<std::uint64_t>(o.seed);
+  s.threads = static_cast<int>(o.threads);
+  char name[160];
+  std::snprintf(name, sizeof name, "runs/%s_%s_H%g_%gkmh%s_%s", o.scenario.c_str(), o.berm.c_str(), o.height, o.speed,
+                std::isnan(o.angle) ? "" : ("_b" + std::to_string(static_cast<int>(std::lround(o.angle)))).c_str(),
+                o.resolution.c_str());
+  const std::string out = o.out.empty() ? std::string(name) : o.out;
+
+  std::fprintf(stderr, "berm_sim: run %s, %s H = %g m, %g km/h, resolution %s, %d thread(s)\n", o.scenario.c_str(),
+               type.c_str(), o.height, o.speed, o.resolution.c_str(), s.threads);
+  double next = 0.0;
+  s.progress = [&](double t, double v, double x) {
+    if (t + 1e-9 < next) return;
+    next += 0.5;
+    std::fprintf(stderr, "berm_sim: t %5.2f s, speed %5.2f km/h, front-most wheel x %6.2f m\n", t, 3.6 * v, x);
+  };
+  const ScenarioResult r = runScenario(s);
+  mkdirs(out);
+  const std::string json = scenarioJson(r);
+  writeScenarioCsv(out + "/timeseries.csv", r);
+  writeAtomically(out + "/result.json", json);
+  char summary[400];
+  std::snprintf(summary, sizeof summary,
+                "%s %s H %.2f m at %.1f km/h (beta %.0f deg, %s, %zu particles): %s, C1 %s, C2 %s, wheel %.2f m past "
+                "contact, climb %.2f m, %.1f s simulated, %.0f s wall -> %s",
+                r.scenario.c_str(), r.berm.c_str(), r.height_m, r.speed_kmh, r.angle_deg, r.resolution.c_str(),
+                r.particles, r.stopped ? "stopped" : r.end_reason.c_str(), r.criteria.passed_c1 ? "passed" : "held",
+                r.lines.c2_applies ? (r.criteria.passed_c2 ? "passed" : "held") : "n/a", r.criteria.max_wheel_x_m,
+                r.criteria.max_climb_m, r.stop_time_s, r.wall_s, out.c_str());
+  if (o.json) {
+    std::printf("%s\n", json.c_str());
+    std::fprintf(stderr, "berm_sim: %s\n", summary);
+  } else {
+    std::printf("%s\n", summary);
+  }
+  return 0;
+}
+
+}  // namespace berm_sim

@@ -1,0 +1,354 @@
+#include "berm_sim/study/scenario.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "berm_sim/assets/asset_error.h"
+#include "berm_sim/assets/berm_file.h"
+#include "berm_sim/assets/materials_config.h"
+#include "berm_sim/study/package_files.h"
+#include "berm_sim/study/truck_scene.h"
+
+namespace berm_sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double defaultAngle(const std::string& s) {
+  if (s == "S3") return 30.0;
+  if (s == "S4") return 0.0;
+  return 90.0;
+}
+
+void validate(const ScenarioSpec& s) {
+  const bool known = s.scenario == "S1" || s.scenario == "S2" || s.scenario == "S3" || s.scenario == "S4" ||
+                     s.scenario == "back-analysis";
+  if (!known) throw std::invalid_argument("scenario: unknown scenario '" + s.scenario + "' (S1, S2, S3, S4, back-analysis)");
+  if (!(s.speed_kmh > 0.0 && s.speed_kmh <= 200.0))
+    throw std::invalid_argument("scenario: the speed must be in (0, 200] km/h");
+  const double a = std::isnan(s.angle_deg) ? defaultAngle(s.scenario) : s.angle_deg;
+  if (!(a >= 0.0 && a <= 90.0)) throw std::invalid_argument("scenario: the approach angle must be in [0, 90] deg");
+  if (s.scenario == "S4" && !(s.skid_ratio > 0.0 && s.skid_ratio < 1.0))
+    throw std::invalid_argument("scenario: the skid ratio must be in (0, 1)");
+  if (s.scenario != "S4" && a < 1.0)
+    throw std::invalid_argument("scenario: approach angles below 1 deg are the skidding scenario S4");
+  if (!(s.clearance_m >= 0.0 && s.presettle_s >= 0.0 && s.max_time_s > 0.0 && s.output_dt_s > 0.0 && s.h > 0.0))
+    throw std::invalid_argument("scenario: clearance, times and the time step must be positive");
+  if (s.berm_file.empty()) s.berm.validate();
+}
+
+/// World bounding box of the truck's collision shapes.
+Aabb truckBounds(const World& w, const Truck& truck) {
+  Aabb box;
+  for (std::uint32_t b : truck.bodies()) {
+    const Body& body = w.body(b);
+    for (std::uint32_t si : body.shapes) {
+      const Shape& s = w.shapes()[si];
+      box.grow(shapeBounds(s, body.pose * s.local));
+    }
+  }
+  return box;
+}
+
+void addPlane(World& w, const Vec3& n, double offset, std::uint16_t material, std::uint32_t mask) {
+  Shape s;
+  s.type = ShapeType::Plane;
+  s.plane.normal = n;
+  s.plane.offset = offset;
+  s.material = material;
+  s.mask = mask;
+  w.addShape(0, s);
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string str(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+double yawOf(const Quat& q) {
+  const Vec3 x = q * Vec3::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+}  // namespace
+
+ScenarioResult runScenario(const ScenarioSpec& spec) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  validate(spec);
+  ScenarioResult res;
+  res.scenario = spec.scenario;
+  res.speed_kmh = spec.speed_kmh;
+  res.angle_deg = std::isnan(spec.angle_deg) ? defaultAngle(spec.scenario) : spec.angle_deg;
+  res.skid_ratio = spec.scenario == "S4" ? spec.skid_ratio : 0.0;
+  res.resolution = spec.resolution;
+  res.psd_scale = spec.psd_scale;
+
+  // --- 1. the truck settles alone ---
+  TruckSceneOptions so;
+  so.config_file = spec.truck_config;
+  so.truck.load_state = spec.load_state;
+  so.truck.gear_engaged = 0;
+  so.truck.brake_torque = 0.0;
+  so.truck.drive_torque = 0.0;
+  so.world = truckWorldSettings();
+  TruckScene ts = makeTruckScene(so);
+  while (ts.world->time() < spec.presettle_s - 1e-12) ts.world->step();
+  std::vector<Pose> settled;
+  for (std::uint32_t b : ts.truck.bodies()) settled.push_back(ts.world->body(b).pose);
+
+  // --- 2. berm and terrain ---
+  World::Settings ws;
+  ws.h = spec.h;
+  ws.iterations = spec.iterations;
+  ws.tolerance = spec.tolerance;
+  ws.threads = spec.threads;
+  ws.solver = "hybrid";
+  World world(ws);
+  const std::string mfile =
+      spec.materials_file.empty() ? packageFile("config/materials.yaml", "default materials") : spec.materials_file;
+  const MaterialsConfig mc = loadMaterials(mfile);
+  const BermMaterials bm = setupBermMaterials(world.materials(), mc);
+  BermGeometry g = spec.berm;
+  if (!spec.berm_file.empty()) {
+    BermState st = loadBermState(spec.berm_file);
+    g.type = st.params.geometry;
+    g.height = st.params.height_m;
+    g.top_width = st.params.top_width_m;
+    g.batter_deg = st.params.batter_deg;
+    g.length = st.params.length_m;
+    g.validate();
+    res.psd_scale = st.params.psd_scale;
+    world.particles() = std::move(st.particles);
+  } else {
+    BermSpec bs;
+    bs.geometry = g;
+    bs.psd = spec.psd;
+    bs.psd_scale = spec.psd_scale;
+    bs.seed = spec.seed;
+    bs.threads = spec.threads;
+    World::Settings gs;
+    gs.h = std::min(5e-3, 5e-3 * spec.psd_scale);
+    gs.iterations = 50;
+    gs.tolerance = 1e-4;
+    World gen(gs);
+    const BermMaterials gm = setupBermMaterials(gen.materials(), mc);
+    generateBerm(bs, gen, gm);
+    if (!spec.save_berm_file.empty()) {
+      BermState st;
+      st.params = bermParams(bs, gs);
+      st.particles = gen.particles();
+      saveBermState(spec.save_berm_file, st);
+    }
+    world.particles() = gen.particles();
+  }
+  res.berm = g.type;
+  res.height_m = g.height;
+  res.top_width_m = g.top_width;
+  res.length_m = g.length;
+  res.base_width_m = g.baseWidth();
+  res.particles = world.particles().size();
+  addPlane(world, Vec3::UnitZ(), 0.0, bm.terrain, 0xffffffffu);
+  // End walls hold the particles only (mask: group 1, the particles').
+  addPlane(world, Vec3::UnitY(), 0.0, bm.mould, 1u);
+  addPlane(world, -Vec3::UnitY(), -g.length, bm.mould, 1u);
+  res.lines = criteriaLines(g, spec.scenario == "back-analysis" ? "S1" : spec.scenario, spec.c1_override);
+
+  // --- 3. place the settled truck ---
+  TruckOptions to = so.truck;
+  to.tyre_material = world.materials().id("tyre");
+  to.steel_material = world.materials().id("steel");
+  Truck truck = Truck::build(world, ts.model, ts.config, to);
+  const double beta = res.angle_deg * kDeg;
+  const Vec3 travel(std::sin(beta), std::cos(beta), 0.0);
+  const bool reversing = spec.scenario == "S1" || spec.scenario == "back-analysis";
+  const double yaw = std::atan2(travel.y(), travel.x()) + (reversing ? kPi : 0.0);
+  Pose place;
+  place.rot = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+  for (std::size_t i = 0; i < settled.size(); ++i) world.body(truck.bodies()[i]).pose = place * settled[i];
+  const Aabb box = truckBounds(world, truck);
+  double y_target = 0.5 * g.length;
+  if (spec.scenario != "S4" && res.angle_deg < 90.0)
+    y_target -= (spec.clearance_m + 0.5 * g.baseWidth()) / std::tan(beta);
+  const Vec3 shift(-0.5 * g.baseWidth() - spec.clearance_m - box.hi.x(), y_target - 0.5 * (box.lo.y() + box.hi.y()), 0.0);
+  for (std::uint32_t b : truck.bodies()) world.body(b).pose.pos += shift;
+  if (truckBounds(world, truck).lo.y() < 0.0 || truckBounds(world, truck).hi.y() > g.length)
+    std::fprintf(stderr, "berm_sim: warning: the truck starts beyond the berm's ends (y %.1f ... %.1f m, berm 0 ... %.1f m)\n",
+                 truckBounds(world, truck).lo.y(), truckBounds(world, truck).hi.y(), g.length);
+
+  // --- 4. approach velocity ---
+  const double v = spec.speed_kmh / 3.6;
+  double forward = reversing ? -v : v;
+  if (spec.scenario == "S4") forward = v * std::sqrt(1.0 - spec.skid_ratio * spec.skid_ratio);
+  truck.setSpeed(world, forward);
+  if (spec.scenario == "S4") {
+    const Vec3 lateral = spec.skid_ratio * v * Vec3::UnitX();
+    for (std::uint32_t b : truck.bodies()) {
+      Body& body = world.body(b);
+      if (!body.shaft) body.v += lateral;
+    }
+  }
+
+  // --- run ---
+  std::vector<std::uint32_t> tyres = truck.frontTyres();
+  tyres.insert(tyres.end(), truck.rearTyres().begin(), truck.rearTyres().end());
+  res.wheels.resize(tyres.size());
+  for (std::size_t k = 0; k < tyres.size(); ++k) {
+    const auto it = std::find(truck.bodies().begin(), truck.bodies().end(), tyres[k]);
+    res.wheels[k].name = truck.links()[static_cast<std::size_t>(it - truck.bodies().begin())];
+  }
+  const Vec3 start = world.body(truck.chassis()).pose.pos;
+  std::vector<bool> touched_since(tyres.size(), false);
+  double next_out = 0.0, slow_since = -1.0;
+  const double t0 = world.time();
+  res.end_reason = "time_limit";
+  const double clear_x = 0.5 * g.baseWidth();
+  while (true) {
+    const double t = world.time() - t0;
+    if (t >= next_out - 1e-12) {
+      double max_x = -1e300;
+      for (std::size_t k = 0; k < tyres.size(); ++k) {
+        const Body& b = world.body(tyres[k]);
+        WheelSample s;
+        s.t = t;
+        s.centre = b.pose.pos;
+        s.velocity = b.v;
+        s.berm_contact = touched_since[k];
+        touched_since[k] = false;
+        res.wheels[k].samples.push_back(s);
+        max_x = std::max(max_x, s.centre.x());
+      }
+      const Body& c = world.body(truck.chassis());
+      res.chassis.push_back({t, c.pose, c.v});
+      if (spec.progress) spec.progress(t, c.v.norm(), max_x);
+      next_out += spec.output_dt_s;
+    }
+    if (t >= spec.max_time_s - 1e-12) break;
+    world.step();
+    ++res.steps;
+    const std::uint32_t np = static_cast<std::uint32_t>(world.particles().size());
+    for (const BodyContact& bc : world.bodyContacts()) {
+      const bool a_p = bc.a < np, b_p = bc.b < np;
+      if (a_p == b_p) continue;
+      const std::uint32_t body = (a_p ? bc.b : bc.a) - np;
+      for (std::size_t k = 0; k < tyres.size(); ++k) {
+        if (tyres[k] != body) continue;
+        touched_since[k] = true;
+        if (res.first_contact_t < 0.0) res.first_contact_t = world.time() - t0;
+      }
+    }
+    res.max_penetration_m = std::max(res.max_penetration_m, world.stats().max_penetration);
+    const double speed = world.body(truck.chassis()).v.norm();
+    const double tn = world.time() - t0;
+    if (speed < spec.stop_speed_m_s) {
+      if (slow_since < 0.0) slow_since = tn;
+      if (tn - slow_since >= spec.stop_hold_s) {
+        res.stopped = true;
+        res.end_reason = "stopped";
+        break;
+      }
+    } else {
+      slow_since = -1.0;
+    }
+    double min_x = 1e300;
+    for (std::uint32_t tb : tyres) min_x = std::min(min_x, world.body(tb).pose.pos.x());
+    if (min_x > clear_x + 2.5) {
+      res.end_reason = "passed";
+      break;
+    }
+  }
+  // Last sample at the end.
+  for (std::size_t k = 0; k < tyres.size(); ++k) {
+    WheelSample s;
+    s.t = world.time() - t0;
+    s.centre = world.body(tyres[k]).pose.pos;
+    s.velocity = world.body(tyres[k]).v;
+    s.berm_contact = touched_since[k];
+    if (res.wheels[k].samples.back().t < s.t) res.wheels[k].samples.push_back(s);
+  }
+  res.criteria = evaluateCriteria(res.wheels, res.lines);
+  const Body& c = world.body(truck.chassis());
+  res.final_pose = c.pose;
+  res.stop_time_s = world.time() - t0;
+  res.stopping_distance_m = Vec3(c.pose.pos - start).head<2>().norm();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+std::string scenarioJson(const ScenarioResult& r) {
+  std::ostringstream o;
+  const CriteriaResult& c = r.criteria;
+  o << "{\"scenario\": " << str(r.scenario) << ", \"berm\": " << str(r.berm) << ", \"height_m\": " << num(r.height_m)
+    << ", \"top_width_m\": " << num(r.top_width_m) << ", \"length_m\": " << num(r.length_m)
+    << ", \"base_width_m\": " << num(r.base_width_m) << ", \"speed_kmh\": " << num(r.speed_kmh)
+    << ", \"angle_deg\": " << num(r.angle_deg) << ", \"skid_ratio\": " << num(r.skid_ratio)
+    << ", \"resolution\": " << str(r.resolution) << ", \"psd_scale\": " << num(r.psd_scale)
+    << ", \"particles\": " << r.particles << ", \"stopped\": " << (r.stopped ? "true" : "false")
+    << ", \"end_reason\": " << str(r.end_reason) << ", \"passed_c1\": " << (c.passed_c1 ? "true" : "false")
+    << ", \"passed_c2\": " << (r.lines.c2_applies ? (c.passed_c2 ? "true" : "false") : "null")
+    << ", \"c1_x_m\": " << num(r.lines.c1_x) << ", \"c2_x_m\": " << num(r.lines.c2_x)
+    << ", \"max_wheel_x_m\": " << num(c.max_wheel_x_m) << ", \"max_wheel_pos_m\": " << num(c.max_wheel_pos_m)
+    << ", \"max_climb_m\": " << num(c.max_climb_m) << ", \"first_contact_t_s\": " << num(r.first_contact_t)
+    << ", \"stop_time_s\": " << num(r.stop_time_s) << ", \"stopping_distance_m\": " << num(r.stopping_distance_m)
+    << ", \"final_pose\": {\"x_m\": " << num(r.final_pose.pos.x()) << ", \"y_m\": " << num(r.final_pose.pos.y())
+    << ", \"z_m\": " << num(r.final_pose.pos.z()) << ", \"yaw_deg\": " << num(yawOf(r.final_pose.rot) / kDeg)
+    << "}, \"max_penetration_m\": " << num(r.max_penetration_m) << ", \"steps\": " << r.steps << ", \"wheels\": [";
+  for (std::size_t k = 0; k < c.wheels.size(); ++k) {
+    const WheelFigures& w = c.wheels[k];
+    o << (k ? ", " : "") << "{\"name\": " << str(w.name) << ", \"touched\": " << (w.touched ? "true" : "false")
+      << ", \"first_contact_t_s\": " << num(w.touched ? w.first_contact_t : NAN) << ", \"max_x_m\": " << num(w.max_x_m)
+      << ", \"disp_m\": " << num(w.disp_m) << ", \"climb_m\": " << num(w.climb_m) << "}";
+  }
+  o << "], \"wall_s\": " << num(r.wall_s) << "}";
+  return o.str();
+}
+
+void writeScenarioCsv(const std::string& file, const ScenarioResult& r) {
+  const std::string tmp = file + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw AssetError(file, "", "cannot write the time series");
+    f << "t_s";
+    for (const WheelTrack& w : r.wheels)
+      for (const char* k : {"x", "y", "z", "vx", "vy", "vz", "contact"}) f << "," << w.name << "_" << k;
+    f << ",chassis_x,chassis_y,chassis_z,chassis_yaw_deg,chassis_speed_m_s\n";
+    const std::size_t n = r.chassis.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      f << num(r.chassis[i].t);
+      for (const WheelTrack& w : r.wheels) {
+        if (i < w.samples.size()) {
+          const WheelSample& s = w.samples[i];
+          f << "," << num(s.centre.x()) << "," << num(s.centre.y()) << "," << num(s.centre.z()) << ","
+            << num(s.velocity.x()) << "," << num(s.velocity.y()) << "," << num(s.velocity.z()) << ","
+            << (s.berm_contact ? 1 : 0);
+        } else {
+          f << ",,,,,,,";
+        }
+      }
+      const ChassisSample& c = r.chassis[i];
+      f << "," << num(c.pose.pos.x()) << "," << num(c.pose.pos.y()) << "," << num(c.pose.pos.z()) << ","
+        << num(yawOf(c.pose.rot) / kDeg) << "," << num(c.v.norm()) << "\n";
+    }
+    if (!f) throw AssetError(file, "", "write failed");
+  }
+  if (std::rename(tmp.c_str(), file.c_str()) != 0) throw AssetError(file, "", "cannot rename the time series into place");
+}
+
+}  // namespace berm_sim
