@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
+#include "berm_sim/core/trimesh.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/truck_scene.h"
 
@@ -55,6 +57,30 @@ Aabb truckBounds(const World& w, const Truck& truck) {
     }
   }
   return box;
+}
+
+/// The largest world x of the truck's geometry below height z_max: what
+/// meets a berm of that height first (a dump body's tail above the crest
+/// passes over it). Mesh vertices exactly, other shapes by their boxes.
+double leadingX(const World& w, const Truck& truck, double z_max) {
+  double x = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t b : truck.bodies()) {
+    const Body& body = w.body(b);
+    for (std::uint32_t si : body.shapes) {
+      const Shape& s = w.shapes()[si];
+      const Pose pose = body.pose * s.local;
+      if (s.type == ShapeType::Mesh) {
+        for (std::size_t i = 0; i < s.mesh->numVertices(); ++i) {
+          const Vec3 p = pose.pos + pose.rot * s.mesh->vertex(i);
+          if (p.z() <= z_max) x = std::max(x, p.x());
+        }
+      } else {
+        const Aabb a = shapeBounds(s, pose);
+        if (a.lo.z() <= z_max) x = std::max(x, a.hi.x());
+      }
+    }
+  }
+  return x;
 }
 
 void addPlane(World& w, const Vec3& n, double offset, std::uint16_t material, std::uint32_t mask) {
@@ -187,7 +213,8 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   double y_target = 0.5 * g.length;
   if (spec.scenario != "S4" && res.angle_deg < 90.0)
     y_target -= (spec.clearance_m + 0.5 * g.baseWidth()) / std::tan(beta);
-  const Vec3 shift(-0.5 * g.baseWidth() - spec.clearance_m - box.hi.x(), y_target - 0.5 * (box.lo.y() + box.hi.y()), 0.0);
+  const double lead = leadingX(world, truck, g.height);
+  const Vec3 shift(-0.5 * g.baseWidth() - spec.clearance_m - lead, y_target - 0.5 * (box.lo.y() + box.hi.y()), 0.0);
   for (std::uint32_t b : truck.bodies()) world.body(b).pose.pos += shift;
   if (truckBounds(world, truck).lo.y() < 0.0 || truckBounds(world, truck).hi.y() > g.length)
     std::fprintf(stderr, "berm_sim: warning: the truck starts beyond the berm's ends (y %.1f ... %.1f m, berm 0 ... %.1f m)\n",
@@ -255,9 +282,12 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
       }
     }
     res.max_penetration_m = std::max(res.max_penetration_m, world.stats().max_penetration);
-    const double speed = world.body(truck.chassis()).v.norm();
+    // Arrested: the chassis no longer approaches (+x) faster than the stop
+    // speed, whether at rest or pushed back by the berm (the tyre and rock
+    // contacts are elastic: a slow truck bounces back and rolls away).
+    const double approach = world.body(truck.chassis()).v.x();
     const double tn = world.time() - t0;
-    if (speed < spec.stop_speed_m_s) {
+    if (approach < spec.stop_speed_m_s) {
       if (slow_since < 0.0) slow_since = tn;
       if (tn - slow_since >= spec.stop_hold_s) {
         res.stopped = true;

@@ -19,14 +19,17 @@
 //                       truck slides with velocity v (s, sqrt(1 - s^2), 0),
 //                       s the skid ratio: the component toward the berm is
 //                       s v; the wheels roll at the forward component.
-//      Its leading point (the largest x of its collision shapes) is
+//      Its leading point (the largest x of its collision geometry below the
+//      berm's height: a dump body's tail above the crest does not count) is
 //      clearance_m before the near toe; for b < 90 it is shifted along y so
 //      that it reaches the berm's centreline near mid-length.
 //   4. All bodies get the approach velocity, the wheels the matching rolling
 //      speed; the drivetrain is in neutral (free rolling).
-// Run: steps until the truck has been slower than stop_speed_m_s for
-// stop_hold_s (stopped), or it has passed C2 (or C1 in S1) and left the
-// berm's base (passed), or max_time_s. Every output_dt_s the six tyre centres
+// Run: steps until the chassis has approached the berm (its velocity along
+// +x) slower than stop_speed_m_s for stop_hold_s (stopped: at rest, or
+// pushed back, since tyre and rock contacts are elastic and a slow truck
+// bounces back), or all tyres are 2.5 m past the far toe (passed), or
+// max_time_s. Every output_dt_s the six tyre centres
 // (position, velocity, berm contact) and the chassis pose are recorded.
 #pragma once
 
@@ -88,7 +91,7 @@ struct ScenarioResult {
   std::size_t particles = 0;
   CriteriaLines lines;
   CriteriaResult criteria;
-  bool stopped = false;           // came to rest
+  bool stopped = false;           // arrested: no longer approaching the berm
   std::string end_reason;         // "stopped", "passed", "time_limit"
   double stop_time_s = 0.0;       // simulated time at the end [s]
   double stopping_distance_m = 0.0;  // chassis travel from release to the end [m]

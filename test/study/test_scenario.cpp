@@ -1,0 +1,102 @@
+// End-to-end truck-berm runs (issue #5), CI-sized: S1 (reversing) into a
+// short Tri H = 2 m berm (10 m long) at the coarse resolution (PSD x 2,
+// ~2,500 particles), 3 s after the release, once slowly and once fast. The slow truck must stop before
+// the centreline (C1); the fast one must pass it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <unistd.h>
+
+#include "berm_sim/assets/berm_file.h"
+#include "berm_sim/assets/materials_config.h"
+#include "berm_sim/assets/psd.h"
+#include "berm_sim/study/scenario.h"
+
+namespace berm_sim {
+namespace {
+
+std::string src(const std::string& rel) { return std::string(BERM_SIM_SOURCE_DIR) + "/" + rel; }
+
+ScenarioSpec s1(double kmh, const std::string& berm_file) {
+  ScenarioSpec s;
+  s.scenario = "S1";
+  s.speed_kmh = kmh;
+  s.berm = bermGeometry("Tri", 2.0, 10.0);
+  s.psd_scale = 2.0;
+  s.psd = scaled(loadPsd(src("config/psd/waste_rock.yaml")), 2.0);
+  s.resolution = "coarse";
+  s.berm_file = berm_file;
+  s.materials_file = src("config/materials.yaml");
+  s.truck_config = src("config/truck.yaml");
+  s.max_time_s = 3.0;  // the slow truck stops within it, the fast one has crossed C1
+  s.threads = 2;
+  return s;
+}
+
+void print(const ScenarioResult& r) {
+  std::printf(
+      "S1 %.0f km/h: %s (%s) after %.2f s, C1 %d, wheel %.2f m past contact, max wheel x %.2f m (C1 %.2f), climb "
+      "%.2f m, first contact %.2f s, %zu particles, max penetration %.3g m, wall %.1f s\n",
+      r.speed_kmh, r.stopped ? "stopped" : "not stopped", r.end_reason.c_str(), r.stop_time_s, r.criteria.passed_c1,
+      r.criteria.max_wheel_x_m, r.criteria.max_wheel_pos_m, r.lines.c1_x, r.criteria.max_climb_m, r.first_contact_t,
+      r.particles, r.max_penetration_m, r.wall_s);
+}
+
+TEST(Scenario, ReversingTruckStopsSlowAndPassesFast) {
+  // The berm is generated once by the first run and reused (a sweep's use).
+  const std::string file = "/tmp/test_scenario_" + std::to_string(::getpid()) + ".berm";
+  ScenarioSpec slow = s1(5.0, "");
+  slow.save_berm_file = file;
+  const ScenarioResult a = runScenario(slow);
+  print(a);
+  const ScenarioResult b = runScenario(s1(30.0, file));
+  print(b);
+  std::remove(file.c_str());
+
+  EXPECT_EQ(a.particles, b.particles);
+  EXPECT_GT(a.particles, 1500u);
+  EXPECT_FALSE(a.lines.c2_applies);  // S1: C1 only
+  EXPECT_EQ(a.lines.c1_x, 0.0);
+  // Both reached the berm with the rear wheels first.
+  EXPECT_GT(a.first_contact_t, 0.0);
+  EXPECT_GT(b.first_contact_t, 0.0);
+  EXPECT_LT(b.first_contact_t, a.first_contact_t);
+  // The truck's leading point below the crest (the dump body's tail) starts
+  // 0.5 m from the toe; the rear tyres, ~1.3 m further back, touch the
+  // flank after ~1.3 s at 5 km/h (1.39 m/s).
+  EXPECT_LT(a.first_contact_t, 2.0);
+  // Slow: arrested on the near flank (it bounces back), short of the
+  // centreline.
+  EXPECT_TRUE(a.stopped);
+  EXPECT_FALSE(a.criteria.passed_c1);
+  EXPECT_LT(a.criteria.max_wheel_pos_m, a.lines.c1_x);
+  // Fast: up the berm and over the centreline.
+  EXPECT_TRUE(b.criteria.passed_c1);
+  EXPECT_GT(b.criteria.max_wheel_x_m, a.criteria.max_wheel_x_m);
+  EXPECT_GT(b.criteria.max_climb_m, 0.5);
+  // Reversing: the truck faces away from the berm (yaw ~180 deg).
+  const Vec3 fwd = a.final_pose.rot * Vec3::UnitX();
+  EXPECT_LT(fwd.x(), -0.9);
+  // No rock went through the soft tyre contacts (elasticity 1e8, Table 7):
+  // the deepest overlap stays well below a tyre's 2 m radius.
+  EXPECT_LT(a.max_penetration_m, 0.5);
+  EXPECT_LT(b.max_penetration_m, 0.5);
+}
+
+TEST(Scenario, RejectsBadSpecs) {
+  ScenarioSpec s = s1(10.0, "");
+  s.scenario = "S7";
+  EXPECT_THROW(runScenario(s), std::invalid_argument);
+  s = s1(250.0, "");
+  EXPECT_THROW(runScenario(s), std::invalid_argument);
+  s = s1(10.0, "");
+  s.angle_deg = 95.0;
+  EXPECT_THROW(runScenario(s), std::invalid_argument);
+  s = s1(10.0, "/nonexistent/berm.berm");
+  EXPECT_ANY_THROW(runScenario(s));
+}
+
+}  // namespace
+}  // namespace berm_sim
