@@ -72,6 +72,8 @@ const char* kUsage =
     "  --tilt-rate D  tilt-box: tilt rate (default 2 deg/s)\n"
     "  --start-deg D  tilt-box: angle the rig is set to before tilting (default 0)\n"
     "  --iterations N berm-relax, tilt-box: PGS sweeps per step, at most (default 50)\n"
+    "  --rig-inside M tilt-box: inside width of the compartments (default 0.72)\n"
+    "  --rig-height M tilt-box: height of each compartment (default 0.2)\n"
     "  (--h defaults: 0.001 s for the truck, 0.005 s berm-relax, 0.002 s tilt-box)\n"
     "  -h, --help     this text\n";
 
@@ -95,6 +97,7 @@ struct Options {
   double mu_s = 0.5, mu_r = 0.2;
   double tilt_rate_deg_s = 2.0, start_deg = 0.0;
   int iterations = 0;  // 0: the validation's default
+  double rig_inside = 0.72, rig_height = 0.2;
   double hOr(double dflt) const { return h > 0.0 ? h : dflt; }
 };
 
@@ -264,6 +267,8 @@ bool printTiltBox(const Options& o) {
   spec.start_deg = o.start_deg;
   spec.h = o.hOr(2e-3);
   if (o.iterations > 0) spec.iterations = o.iterations;
+  spec.inside = o.rig_inside;
+  spec.compartment_height = o.rig_height;
   spec.threads = o.threads;
   spec.progress = [](const char* phase, double angle, double slide, const StepStats& st) {
     if (std::string(phase) == "tilt")
@@ -281,12 +286,12 @@ bool printTiltBox(const Options& o) {
       "{\"validation\": \"tilt-box\", \"tilt_deg\": %.2f, \"onset_deg\": %.2f, \"slid\": %s, \"mu_s\": %g, "
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
       "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
-      "\"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
+      "\"rig_inside_m\": %g, \"rig_height_m\": %g, \"psd\": \"%s\", \"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
       "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
       "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
       r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
       (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
-      r.rock_mass_kg, r.frame_mass_kg, r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
+      r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, spec.psd.name.c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
       spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
       calibrated ? (in_band ? "true" : "false") : "null");
   std::fflush(stdout);
@@ -359,6 +364,12 @@ int validate(int argc, char** argv) {
       const double v = parseNumber(a, value());
       if (v < 1 || v > 10000 || v != std::floor(v)) usageError("--iterations must be an integer in [1, 10000]");
       o.iterations = static_cast<int>(v);
+    } else if (a == "--rig-inside") {
+      o.rig_inside = parseNumber(a, value());
+      if (!(o.rig_inside >= 0.1 && o.rig_inside <= 5)) usageError("--rig-inside must be in [0.1, 5] m");
+    } else if (a == "--rig-height") {
+      o.rig_height = parseNumber(a, value());
+      if (!(o.rig_height >= 0.02 && o.rig_height <= 2)) usageError("--rig-height must be in [0.02, 2] m");
     } else if (a == "--start-deg") {
       o.start_deg = parseNumber(a, value());
       if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");

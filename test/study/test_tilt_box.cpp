@@ -26,10 +26,7 @@ std::string src(const std::string& rel) { return std::string(BERM_SIM_SOURCE_DIR
 
 TiltBoxSpec reducedRig(double mu_s, double mu_r) {
   TiltBoxSpec s;
-  s.psd = loadPsd(src("config/psd/waste_rock.yaml"));  // density and name
-  s.psd.name = "test_25_35mm";
-  s.psd.d = {0.025, 0.035};
-  s.psd.F = {0.0, 1.0};
+  s.psd = loadPsd(src("config/psd/narrow_25_35mm.yaml"));
   s.psd_scale = 1.0;
   s.compartment_height = 0.1;
   s.materials = loadMaterials(src("config/materials.yaml"));
