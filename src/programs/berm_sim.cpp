@@ -21,6 +21,7 @@
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/package_files.h"
+#include "berm_sim/study/scenario.h"
 #include "berm_sim/study/tilt_box.h"
 #include "berm_sim/study/truck_validation.h"
 #include "cli.h"
@@ -50,6 +51,10 @@ const char* kUsage =
     "  tilt-box       tilt-box calibration (PSD x 0.1, ~90,000 particles, about an hour\n"
     "                 on 2 threads): with mu_s 0.5, mu_r 0.2 the upper compartment\n"
     "                 slides off at 39-43 deg\n"
+    "  back-analysis  the full-scale test: the loaded truck reversing at 11.5 km/h into\n"
+    "                 a 1.8 m trapezium (top 3.2 m, base 9.5 m, 30 m): wheel climb and\n"
+    "                 displacement per side, beside the measured 0.70/0.57 m and\n"
+    "                 1.64/2.03 m (default PSD x 2, coarse; --psd-scale 1 for full)\n"
     "\n"
     "Options:\n"
     "  --config FILE  truck extension file (default: the package's config/truck.yaml)\n"
@@ -60,12 +65,12 @@ const char* kUsage =
     "  --samples      coast-down: add the speed samples (every 0.1 s) as t_s, speed_m_s\n"
     "  --seed N       berm-relax, tilt-box: sampling and insertion seed (default 1)\n"
     "  --psd FILE     berm-relax, tilt-box: PSD file (default config/psd/waste_rock.yaml)\n"
-    "  --psd-scale F  berm-relax, tilt-box: PSD scale factor (default 1 and 0.1); a\n"
-    "                 coarser factor is a quicker approximation\n"
+    "  --psd-scale F  berm-relax, tilt-box, back-analysis: PSD scale factor, at most 4\n"
+    "                 (default 1, 0.1 and 2); a coarser factor is a quicker approximation\n"
     "  --materials FILE  berm-relax, tilt-box: contact materials (default config/materials.yaml)\n"
     "  --geometry T   berm-relax: Tri, Tra1 or Tra2 (default Tri)\n"
     "  --height M     berm-relax: berm height H (default 2)\n"
-    "  --length M     berm-relax: berm length (default 30)\n"
+    "  --length M     berm-relax, back-analysis: berm length (default 30)\n"
     "  --save FILE    berm-relax: write the relaxed berm state (berm file format 1)\n"
     "  --mu-s X       tilt-box: rock-rock surface friction (default 0.5)\n"
     "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"
@@ -94,6 +99,7 @@ struct Options {
   double psd_scale = 0.0;  // 0: the validation's default
   std::string geometry = "Tri";
   double height_m = 2.0, length_m = 30.0;
+  bool length_set = false;
   double mu_s = 0.5, mu_r = 0.2;
   double tilt_rate_deg_s = 2.0, start_deg = 0.0;
   int iterations = 0;  // 0: the validation's default
@@ -255,6 +261,43 @@ bool printBermRelax(const Options& o) {
   return pass;
 }
 
+bool printBackAnalysis(const Options& o) {
+  ScenarioSpec s;
+  s.scenario = "back-analysis";
+  s.berm = backAnalysisBerm();
+  s.berm.length = o.length_set ? o.length_m : 30.0;
+  s.speed_kmh = 11.5;
+  s.psd_scale = o.psd_scale > 0.0 ? o.psd_scale : 2.0;
+  s.resolution = s.psd_scale == 1.0 ? "full" : s.psd_scale == 2.0 ? "coarse" : "custom";
+  s.psd = psdFor(o, s.psd_scale);
+  s.seed = o.seed;
+  s.threads = o.threads;
+  s.max_time_s = 6.0;
+  s.h = o.hOr(1e-3);
+  if (o.iterations > 0) s.iterations = o.iterations;
+  std::fprintf(stderr, "berm_sim: back-analysis: reversing at 11.5 km/h into the 1.8 m trapezium (%g m long), PSD x %g\n",
+               s.berm.length, s.psd_scale);
+  double next = 0.0;
+  s.progress = [&](double t, double v, double x) {
+    if (t + 1e-9 < next) return;
+    next += 0.5;
+    std::fprintf(stderr, "berm_sim: back-analysis: t %.2f s, speed %.2f km/h, wheel x %.2f m\n", t, 3.6 * v, x);
+  };
+  const ScenarioResult r = runScenario(s);
+  SideFigures l, rt;
+  sideFigures(r, l, rt);
+  std::printf(
+      "{\"validation\": \"back-analysis\", \"climb_m_left\": %.3f, \"climb_m_right\": %.3f, \"disp_m_left\": %.3f, "
+      "\"disp_m_right\": %.3f, \"resolution\": \"%s\", \"psd_scale\": %g, \"particles\": %zu, \"length_m\": %g, "
+      "\"measured\": {\"climb_m_left\": 0.70, \"climb_m_right\": 0.57, \"disp_m_left\": 1.64, \"disp_m_right\": 2.03}, "
+      "\"study_model\": {\"climb_m\": 0.54, \"disp_m\": 1.6}, \"stopped\": %s, \"end_reason\": \"%s\", "
+      "\"first_contact_t_s\": %.3f, \"h_s\": %g, \"wall_s\": %.1f}\n",
+      l.climb_m, rt.climb_m, l.disp_m, rt.disp_m, s.resolution.c_str(), s.psd_scale, r.particles, s.berm.length,
+      r.stopped ? "true" : "false", r.end_reason.c_str(), r.first_contact_t, s.h, r.wall_s);
+  std::fflush(stdout);
+  return true;  // compared by eye with the measured figures: no pass band is published
+}
+
 bool printTiltBox(const Options& o) {
   TiltBoxSpec spec;
   spec.psd_scale = o.psd_scale > 0.0 ? o.psd_scale : 0.1;
@@ -336,7 +379,7 @@ int validate(int argc, char** argv) {
       o.psd_file = value();
     } else if (a == "--psd-scale") {
       o.psd_scale = parseNumber(a, value());
-      if (!(o.psd_scale > 0 && o.psd_scale <= 1)) usageError("--psd-scale must be in (0, 1]");
+      if (!(o.psd_scale > 0 && o.psd_scale <= 4)) usageError("--psd-scale must be in (0, 4]");
     } else if (a == "--materials") {
       o.materials_file = value();
     } else if (a == "--geometry") {
@@ -348,6 +391,7 @@ int validate(int argc, char** argv) {
       if (!(o.height_m > 0 && o.height_m <= 10)) usageError("--height must be in (0, 10] m");
     } else if (a == "--length") {
       o.length_m = parseNumber(a, value());
+      o.length_set = true;
       if (!(o.length_m > 0 && o.length_m <= 200)) usageError("--length must be in (0, 200] m");
     } else if (a == "--save") {
       o.save_file = value();
@@ -376,11 +420,11 @@ int validate(int argc, char** argv) {
     } else if (!a.empty() && a[0] == '-') {
       usageError("unknown option '" + a + "'");
     } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line" ||
-               a == "berm-relax" || a == "tilt-box") {
+               a == "berm-relax" || a == "tilt-box" || a == "back-analysis") {
       o.names.push_back(a);
     } else {
       usageError("unknown validation '" + a +
-                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box)");
+                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis)");
     }
   }
   if (o.names.empty()) o.names = {"truck-static", "coast-down", "suspension-drop", "straight-line"};
@@ -392,6 +436,7 @@ int validate(int argc, char** argv) {
     if (n == "straight-line") pass = printStraightLine(o) && pass;
     if (n == "berm-relax") pass = printBermRelax(o) && pass;
     if (n == "tilt-box") pass = printTiltBox(o) && pass;
+    if (n == "back-analysis") pass = printBackAnalysis(o) && pass;
   }
   return pass ? 0 : 1;
 }

@@ -116,6 +116,27 @@ double yawOf(const Quat& q) {
 
 }  // namespace
 
+BermGeometry backAnalysisBerm() {
+  BermGeometry g;
+  g.type = "BackAnalysis";
+  g.height = 1.8;
+  g.top_width = 3.2;
+  g.batter_deg = std::atan(1.8 / (0.5 * (9.5 - 3.2))) / kDeg;
+  g.length = 30.0;
+  g.validate();
+  return g;
+}
+
+void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right) {
+  left = SideFigures();
+  right = SideFigures();
+  for (const WheelFigures& w : r.criteria.wheels) {
+    SideFigures& f = w.name.find("left") != std::string::npos ? left : right;
+    f.climb_m = std::max(f.climb_m, w.climb_m);
+    f.disp_m = std::max(f.disp_m, w.disp_m);
+  }
+}
+
 ScenarioResult runScenario(const ScenarioSpec& spec) {
   const auto wall0 = std::chrono::steady_clock::now();
   validate(spec);

@@ -85,6 +85,35 @@ TEST(Scenario, ReversingTruckStopsSlowAndPassesFast) {
   EXPECT_LT(b.max_penetration_m, 0.5);
 }
 
+TEST(Scenario, BackAnalysisBermIsTheFullScaleTest) {
+  // model.md section 3: height 1.8 m, top width 3.2 m, base width 9.5 m, 30 m.
+  const BermGeometry g = backAnalysisBerm();
+  EXPECT_DOUBLE_EQ(g.height, 1.8);
+  EXPECT_DOUBLE_EQ(g.top_width, 3.2);
+  EXPECT_NEAR(g.baseWidth(), 9.5, 1e-12);
+  EXPECT_NEAR(g.batter_deg, 29.74, 0.01);
+  EXPECT_DOUBLE_EQ(g.length, 30.0);
+  // Per-side figures: the largest over each side's tyres.
+  ScenarioResult r;
+  WheelFigures a, b, c;
+  a.name = "tyre_rear_left_outer";
+  a.climb_m = 0.7;
+  a.disp_m = 1.2;
+  b.name = "tyre_rear_left_inner";
+  b.climb_m = 0.5;
+  b.disp_m = 1.6;
+  c.name = "tyre_rear_right_outer";
+  c.climb_m = 0.57;
+  c.disp_m = 2.0;
+  r.criteria.wheels = {a, b, c};
+  SideFigures l, rt;
+  sideFigures(r, l, rt);
+  EXPECT_EQ(l.climb_m, 0.7);
+  EXPECT_EQ(l.disp_m, 1.6);
+  EXPECT_EQ(rt.climb_m, 0.57);
+  EXPECT_EQ(rt.disp_m, 2.0);
+}
+
 TEST(Scenario, RejectsBadSpecs) {
   ScenarioSpec s = s1(10.0, "");
   s.scenario = "S7";

@@ -104,6 +104,19 @@ struct ScenarioResult {
   std::vector<ChassisSample> chassis;
 };
 
+/// The berm of the full-scale test (model.md section 3): trapezium, height
+/// 1.8 m, top width 3.2 m, base width 9.5 m (batter atan(1.8 / 3.15) = 29.7
+/// deg), length 30 m; type "BackAnalysis".
+BermGeometry backAnalysisBerm();
+
+/// Figures per truck side ("left": tyres whose link name contains "left").
+struct SideFigures {
+  double climb_m = 0.0;  // largest wheel-centre rise past first contact [m]
+  double disp_m = 0.0;   // largest horizontal displacement past first contact [m]
+};
+/// The left and right figures of a result (largest over each side's tyres).
+void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right);
+
 /// Runs one scenario. Throws std::invalid_argument for a bad spec,
 /// AssetError for bad files, NumericalBlowUp on a blow-up.
 ScenarioResult runScenario(const ScenarioSpec& spec);
