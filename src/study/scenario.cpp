@@ -237,9 +237,10 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   const double lead = leadingX(world, truck, g.height);
   const Vec3 shift(-0.5 * g.baseWidth() - spec.clearance_m - lead, y_target - 0.5 * (box.lo.y() + box.hi.y()), 0.0);
   for (std::uint32_t b : truck.bodies()) world.body(b).pose.pos += shift;
-  if (truckBounds(world, truck).lo.y() < 0.0 || truckBounds(world, truck).hi.y() > g.length)
+  const double y_lo = box.lo.y() + shift.y(), y_hi = box.hi.y() + shift.y();
+  if (y_lo < 0.0 || y_hi > g.length)
     std::fprintf(stderr, "berm_sim: warning: the truck starts beyond the berm's ends (y %.1f ... %.1f m, berm 0 ... %.1f m)\n",
-                 truckBounds(world, truck).lo.y(), truckBounds(world, truck).hi.y(), g.length);
+                 y_lo, y_hi, g.length);
 
   // --- 4. approach velocity ---
   const double v = spec.speed_kmh / 3.6;
