@@ -69,7 +69,7 @@ if(NOT BERM_SIM_CORE_ONLY)
   target_compile_definitions(berm_sim_study PRIVATE BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   set_target_properties(berm_sim_study PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp)
+  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_study)
 endif()
 

@@ -3,6 +3,7 @@
 //   berm_sim validate [truck-static] [coast-down] [suspension-drop] [straight-line]
 //                     [berm-relax] [tilt-box] [options]
 //   berm_sim run [options]                      (run_command.cpp)
+//   berm_sim sweep [options]                    (sweep_command.cpp)
 //
 // Prints one JSON object per validation on stdout; progress goes to stderr.
 // Exit status: 0 all checks passed, 1 a check failed, 2 bad usage, 3 an
@@ -34,6 +35,8 @@ using namespace berm_sim;
 const char* kUsage =
     "usage: berm_sim validate [NAME...] [options]\n"
     "       berm_sim run [options]      (one truck-berm run; berm_sim run --help)\n"
+    "       berm_sim sweep [options]    (speed sweeps, critical velocities, design charts;\n"
+    "                                    berm_sim sweep --help)\n"
     "\n"
     "Validations (default: the four truck validations; the rock ones are named):\n"
     "  truck-static   static weight distribution on flat terrain, empty and loaded\n"
@@ -449,11 +452,12 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "validate") return validate(argc, argv);
     if (cmd == "run") return runCommand(argc, argv);
+    if (cmd == "sweep") return sweepCommand(argc, argv);
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    usageError("unknown command '" + cmd + "' (validate, run)");
+    usageError("unknown command '" + cmd + "' (validate, run, sweep)");
   } catch (const berm_sim::AssetError& e) {
     std::fprintf(stderr, "berm_sim: %s\n", e.what());
     return 3;

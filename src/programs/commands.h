@@ -6,4 +6,7 @@ namespace berm_sim {
 /// `berm_sim run ...`: one truck-berm scenario run (run_command.cpp).
 int runCommand(int argc, char** argv);
 
+/// `berm_sim sweep ...`: speed sweeps, critical velocities, design charts (sweep_command.cpp).
+int sweepCommand(int argc, char** argv);
+
 }  // namespace berm_sim

@@ -1,6 +1,4 @@
 // `berm_sim run`: one truck-berm run (scenario.h). See README.md, "Command line".
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -9,10 +7,7 @@
 #include <string>
 
 #include "berm_sim/assets/asset_error.h"
-#include "berm_sim/assets/berm_file.h"
-#include "berm_sim/assets/psd.h"
 #include "berm_sim/assets/yaml_util.h"
-#include "berm_sim/study/package_files.h"
 #include "berm_sim/study/scenario.h"
 #include "cli.h"
 #include "commands.h"
@@ -124,28 +119,6 @@ void check(const RunOptions& o) {
   }
 }
 
-void mkdirs(const std::string& dir) {
-  std::string cur;
-  for (std::size_t i = 0; i <= dir.size(); ++i) {
-    if (i == dir.size() || dir[i] == '/') {
-      if (!cur.empty()) ::mkdir(cur.c_str(), 0777);
-    }
-    if (i < dir.size()) cur += dir[i];
-  }
-  struct stat st;
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw AssetError(dir, "", "cannot create the output folder");
-}
-
-void writeAtomically(const std::string& file, const std::string& text) {
-  const std::string tmp = file + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << text << "\n";
-    if (!f) throw AssetError(file, "", "cannot write");
-  }
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) throw AssetError(file, "", "cannot rename into place");
-}
-
 }  // namespace
 
 int runCommand(int argc, char** argv) {
@@ -178,21 +151,15 @@ int runCommand(int argc, char** argv) {
   }
   check(o);
 
-  ScenarioSpec s;
+  ScenarioSpec s = studyScenarioSpec(o.scenario == "back-analysis" ? "S1" : o.scenario, o.berm, o.height, o.speed,
+                                     o.resolution, std::isnan(o.length) ? 0.0 : o.length);
   s.scenario = o.scenario;
-  const std::string type = o.berm == "tri" ? "Tri" : o.berm == "tra1" ? "Tra1" : "Tra2";
-  const bool long_berm = o.scenario == "S3" || o.scenario == "S4";
-  s.berm = bermGeometry(type, o.height, std::isnan(o.length) ? (long_berm ? 60.0 : 30.0) : o.length);
+  const std::string type = s.berm.type;
   if (!std::isnan(o.top_width)) s.berm.top_width = o.top_width;
   s.berm.batter_deg = o.batter;
-  s.speed_kmh = o.speed;
   s.angle_deg = o.angle;
   s.skid_ratio = o.skid;
   s.load_state = o.load;
-  s.resolution = o.resolution;
-  s.psd_scale = o.resolution == "full" ? 1.0 : 2.0;
-  const Psd base = loadPsd(packageFile("config/psd/waste_rock.yaml", "default PSD"));
-  s.psd = s.psd_scale == 1.0 ? base : scaled(base, s.psd_scale);
   s.berm_file = o.berm_file;
   s.save_berm_file = o.save_berm;
   s.clearance_m = o.clearance;
@@ -214,10 +181,8 @@ int runCommand(int argc, char** argv) {
     std::fprintf(stderr, "berm_sim: t %5.2f s, speed %5.2f km/h, front-most wheel x %6.2f m\n", t, 3.6 * v, x);
   };
   const ScenarioResult r = runScenario(s);
-  mkdirs(out);
+  writeScenarioOutputs(out, r);
   const std::string json = scenarioJson(r);
-  writeScenarioCsv(out + "/timeseries.csv", r);
-  writeAtomically(out + "/result.json", json);
   char summary[400];
   std::snprintf(summary, sizeof summary,
                 "%s %s H %.2f m at %.1f km/h (beta %.0f deg, %s, %zu particles): %s, C1 %s, C2 %s, wheel %.2f m past "

@@ -12,6 +12,8 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
+#include "berm_sim/assets/output_files.h"
+#include "berm_sim/assets/psd.h"
 #include "berm_sim/core/trimesh.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/truck_scene.h"
@@ -137,6 +139,61 @@ void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right)
   }
 }
 
+namespace {
+
+/// The spec's berm generated in its mould and relaxed (berm.h), at the spec's
+/// PSD and seed; `params` gets what a berm file records.
+Particles generateScenarioBermParticles(const ScenarioSpec& spec, const MaterialsConfig& mc, BermParams& params) {
+  BermSpec bs;
+  bs.geometry = spec.berm;
+  bs.psd = spec.psd;
+  bs.psd_scale = spec.psd_scale;
+  bs.seed = spec.seed;
+  bs.threads = spec.threads;
+  World::Settings gs;
+  gs.h = std::min(5e-3, 5e-3 * spec.psd_scale);
+  gs.iterations = 50;
+  gs.tolerance = 1e-4;
+  World gen(gs);
+  const BermMaterials gm = setupBermMaterials(gen.materials(), mc);
+  generateBerm(bs, gen, gm);
+  params = bermParams(bs, gs);
+  return gen.particles();
+}
+
+std::string materialsFile(const ScenarioSpec& spec) {
+  return spec.materials_file.empty() ? packageFile("config/materials.yaml", "default materials") : spec.materials_file;
+}
+
+}  // namespace
+
+ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& berm, double height_m,
+                               double speed_kmh, const std::string& resolution, double length_m) {
+  ScenarioSpec s;
+  s.scenario = scenario;
+  const std::string type = berm == "tri" ? "Tri" : berm == "tra1" ? "Tra1" : berm == "tra2" ? "Tra2" : "";
+  if (type.empty()) throw std::invalid_argument("scenario: unknown berm '" + berm + "' (tri, tra1, tra2)");
+  if (resolution != "coarse" && resolution != "full")
+    throw std::invalid_argument("scenario: unknown resolution '" + resolution + "' (coarse, full)");
+  const bool long_berm = scenario == "S3" || scenario == "S4";
+  s.berm = bermGeometry(type, height_m, length_m > 0.0 ? length_m : long_berm ? 60.0 : 30.0);
+  s.speed_kmh = speed_kmh;
+  s.resolution = resolution;
+  s.psd_scale = resolution == "full" ? 1.0 : kCoarsePsdScale;
+  const Psd base = loadPsd(packageFile("config/psd/waste_rock.yaml", "default PSD"));
+  s.psd = s.psd_scale == 1.0 ? base : scaled(base, s.psd_scale);
+  return s;
+}
+
+std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file) {
+  validate(spec);
+  if (!spec.berm_file.empty()) throw std::invalid_argument("scenario: generateScenarioBerm needs a spec without a berm file");
+  BermState st;
+  st.particles = generateScenarioBermParticles(spec, loadMaterials(materialsFile(spec)), st.params);
+  saveBermState(file, st);
+  return st.particles.size();
+}
+
 ScenarioResult runScenario(const ScenarioSpec& spec) {
   const auto wall0 = std::chrono::steady_clock::now();
   validate(spec);
@@ -169,9 +226,7 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   ws.threads = spec.threads;
   ws.solver = "hybrid";
   World world(ws);
-  const std::string mfile =
-      spec.materials_file.empty() ? packageFile("config/materials.yaml", "default materials") : spec.materials_file;
-  const MaterialsConfig mc = loadMaterials(mfile);
+  const MaterialsConfig mc = loadMaterials(materialsFile(spec));
   const BermMaterials bm = setupBermMaterials(world.materials(), mc);
   BermGeometry g = spec.berm;
   if (!spec.berm_file.empty()) {
@@ -185,26 +240,14 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
     res.psd_scale = st.params.psd_scale;
     world.particles() = std::move(st.particles);
   } else {
-    BermSpec bs;
-    bs.geometry = g;
-    bs.psd = spec.psd;
-    bs.psd_scale = spec.psd_scale;
-    bs.seed = spec.seed;
-    bs.threads = spec.threads;
-    World::Settings gs;
-    gs.h = std::min(5e-3, 5e-3 * spec.psd_scale);
-    gs.iterations = 50;
-    gs.tolerance = 1e-4;
-    World gen(gs);
-    const BermMaterials gm = setupBermMaterials(gen.materials(), mc);
-    generateBerm(bs, gen, gm);
+    BermParams params;
+    world.particles() = generateScenarioBermParticles(spec, mc, params);
     if (!spec.save_berm_file.empty()) {
       BermState st;
-      st.params = bermParams(bs, gs);
-      st.particles = gen.particles();
+      st.params = params;
+      st.particles = world.particles();
       saveBermState(spec.save_berm_file, st);
     }
-    world.particles() = gen.particles();
   }
   res.berm = g.type;
   res.height_m = g.height;
@@ -373,34 +416,35 @@ std::string scenarioJson(const ScenarioResult& r) {
 }
 
 void writeScenarioCsv(const std::string& file, const ScenarioResult& r) {
-  const std::string tmp = file + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw AssetError(file, "", "cannot write the time series");
-    f << "t_s";
-    for (const WheelTrack& w : r.wheels)
-      for (const char* k : {"x", "y", "z", "vx", "vy", "vz", "contact"}) f << "," << w.name << "_" << k;
-    f << ",chassis_x,chassis_y,chassis_z,chassis_yaw_deg,chassis_speed_m_s\n";
-    const std::size_t n = r.chassis.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      f << num(r.chassis[i].t);
-      for (const WheelTrack& w : r.wheels) {
-        if (i < w.samples.size()) {
-          const WheelSample& s = w.samples[i];
-          f << "," << num(s.centre.x()) << "," << num(s.centre.y()) << "," << num(s.centre.z()) << ","
-            << num(s.velocity.x()) << "," << num(s.velocity.y()) << "," << num(s.velocity.z()) << ","
-            << (s.berm_contact ? 1 : 0);
-        } else {
-          f << ",,,,,,,";
-        }
+  std::ostringstream f;
+  f << "t_s";
+  for (const WheelTrack& w : r.wheels)
+    for (const char* k : {"x", "y", "z", "vx", "vy", "vz", "contact"}) f << "," << w.name << "_" << k;
+  f << ",chassis_x,chassis_y,chassis_z,chassis_yaw_deg,chassis_speed_m_s\n";
+  const std::size_t n = r.chassis.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    f << num(r.chassis[i].t);
+    for (const WheelTrack& w : r.wheels) {
+      if (i < w.samples.size()) {
+        const WheelSample& s = w.samples[i];
+        f << "," << num(s.centre.x()) << "," << num(s.centre.y()) << "," << num(s.centre.z()) << ","
+          << num(s.velocity.x()) << "," << num(s.velocity.y()) << "," << num(s.velocity.z()) << ","
+          << (s.berm_contact ? 1 : 0);
+      } else {
+        f << ",,,,,,,";
       }
-      const ChassisSample& c = r.chassis[i];
-      f << "," << num(c.pose.pos.x()) << "," << num(c.pose.pos.y()) << "," << num(c.pose.pos.z()) << ","
-        << num(yawOf(c.pose.rot) / kDeg) << "," << num(c.v.norm()) << "\n";
     }
-    if (!f) throw AssetError(file, "", "write failed");
+    const ChassisSample& c = r.chassis[i];
+    f << "," << num(c.pose.pos.x()) << "," << num(c.pose.pos.y()) << "," << num(c.pose.pos.z()) << ","
+      << num(yawOf(c.pose.rot) / kDeg) << "," << num(c.v.norm()) << "\n";
   }
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) throw AssetError(file, "", "cannot rename the time series into place");
+  writeFileAtomically(file, f.str());
+}
+
+void writeScenarioOutputs(const std::string& dir, const ScenarioResult& r) {
+  makeDirectories(dir);
+  writeScenarioCsv(dir + "/timeseries.csv", r);
+  writeFileAtomically(dir + "/result.json", scenarioJson(r) + "\n");
 }
 
 }  // namespace berm_sim

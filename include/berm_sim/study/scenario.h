@@ -117,6 +117,26 @@ struct SideFigures {
 /// The left and right figures of a result (largest over each side's tyres).
 void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right);
 
+/// The PSD scale of the coarse resolution preset: particles 2x the study's
+/// size, 1/8 of the count.
+constexpr double kCoarsePsdScale = 2.0;
+
+/// The spec of a study run (`berm_sim run`, `berm_sim sweep`): berm "tri",
+/// "tra1" or "tra2" (Table 8: top width 0, 1, 2 m, batter 40 deg), length
+/// length_m or, for length_m <= 0, 30 m for S1/S2 and 60 m for S3/S4;
+/// resolution "coarse" (the study's PSD, config/psd/waste_rock.yaml, scaled
+/// by kCoarsePsdScale) or "full" (the study's PSD). The other fields keep
+/// their defaults. Throws std::invalid_argument for an unknown berm or
+/// resolution, AssetError if the PSD file is bad.
+ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& berm, double height_m,
+                               double speed_kmh, const std::string& resolution, double length_m = 0.0);
+
+/// Generates the spec's berm (mould fill and relaxation, berm.h, at the spec's
+/// PSD, seed and threads) and saves it as a berm file, atomically; a run with
+/// berm_file set to it starts from exactly these particles. Returns the
+/// particle count. Throws like runScenario.
+std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file);
+
 /// Runs one scenario. Throws std::invalid_argument for a bad spec,
 /// AssetError for bad files, NumericalBlowUp on a blow-up.
 ScenarioResult runScenario(const ScenarioSpec& spec);
@@ -127,5 +147,10 @@ std::string scenarioJson(const ScenarioResult& r);
 /// Writes the time series as CSV (t, then per wheel x, y, z, vx, vy, vz,
 /// contact, then the chassis x, y, z, yaw, speed), atomically.
 void writeScenarioCsv(const std::string& file, const ScenarioResult& r);
+
+/// Creates `dir` and writes timeseries.csv and then result.json (the JSON of
+/// scenarioJson) into it, each atomically: a result.json that exists belongs
+/// to a finished run. Throws AssetError.
+void writeScenarioOutputs(const std::string& dir, const ScenarioResult& r);
 
 }  // namespace berm_sim

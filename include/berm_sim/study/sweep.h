@@ -1,0 +1,171 @@
+// A speed sweep of the study (model.md section 7): every configuration
+// (scenario x approach angle x berm geometry x height) run at increasing
+// approach speeds, in parallel on local cores, and the critical velocity of
+// each configuration and criterion from the stopping positions.
+//
+// Folder layout (SweepSpec::out_dir; README.md "berm_sim sweep"):
+//   sweep.json                     the settings every run shares (resolution,
+//                                  seed, time limit, berm length); a resumed
+//                                  sweep must ask for the same ones
+//   berms/<berm>_H<h>_L<l>.berm    each berm, generated once (berm file) and
+//                                  reused by all scenarios and speeds on it
+//   runs/<config>_<v>kmh/          one run: result.json and timeseries.csv
+//                                  (berm_sim run's files), or error.txt for
+//                                  a run that failed (numerical blow-up)
+//   results.csv                    one row per finished run
+//   critical_velocities.csv        one row per configuration and criterion
+//   (<config> is e.g. S2_tri_H2, S3_b10_tra1_H3.)
+//
+// Resume: every file is written atomically (to a temporary name, then
+// renamed), and a run whose result.json exists is read instead of run, so a
+// killed sweep loses only the runs that were in flight.
+//
+// Speeds above the first speed at which a configuration passed its last line
+// (C2; C1 in S1) are not run unless all_speeds: they cannot change a critical
+// velocity, which counts the first crossing (critical_velocity.h).
+//
+// Reproducible: a run's result depends only on its spec (berm file, speed,
+// seed, threads_per_run), not on the order or the number of jobs.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "berm_sim/study/critical_velocity.h"
+#include "berm_sim/study/scenario.h"
+
+namespace berm_sim {
+
+/// One configuration: scenario, approach angle, berm geometry and height.
+struct SweepConfig {
+  std::string scenario;    // S1, S2, S3, S4
+  double angle_deg = 90;   // beta
+  std::string berm;        // tri, tra1, tra2
+  double height_m = 2.0;
+  /// "S2_tri_H2"; S3 adds the angle: "S3_b10_tra1_H3".
+  std::string key() const;
+};
+
+/// What a sweep keeps of a finished run (its result.json).
+struct SweepRunSummary {
+  SweepConfig config;
+  double speed_kmh = 0.0;
+  double top_width_m = 0.0;
+  std::string resolution;
+  std::size_t particles = 0;
+  bool stopped = false;
+  bool passed_c1 = false;
+  bool passed_c2 = false;
+  bool c2_applies = true;
+  double c1_x_m = 0.0, c2_x_m = 0.0;
+  double max_wheel_pos_m = 0.0;  // the stopping position [m], berm frame
+  double max_wheel_x_m = 0.0;    // past first contact [m]
+  double max_climb_m = 0.0;
+  double wall_s = 0.0;
+};
+
+/// The summary of a result (config.berm from the geometry type: "tri", ...).
+SweepRunSummary runSummary(const ScenarioResult& r);
+/// Reads a result.json written by writeScenarioOutputs. AssetError if it is
+/// not one.
+SweepRunSummary readRunSummary(const std::string& result_json);
+
+struct SweepSpec {
+  std::vector<std::string> scenarios{"S1", "S2", "S3", "S4"};
+  /// Berm geometries; empty: Table 9's (S1 tri; S2-S4 tri, tra1, tra2).
+  std::vector<std::string> berms;
+  std::vector<double> heights{2.0, 3.0, 4.0};
+  /// Approach speeds [km/h]; empty: Table 9's range (S1 5-30, S2-S4 10-70)
+  /// in steps of speed_step_kmh.
+  std::vector<double> speeds;
+  double speed_step_kmh = 5.0;
+  std::vector<double> s3_angles{10.0, 30.0};  // beta of S3 [deg]
+  std::string resolution = "coarse";
+  double length_m = 0.0;  // berm length; <= 0: 30 m S1/S2, 60 m S3/S4
+  std::uint64_t seed = 1;
+  double max_time_s = 20.0;
+  int jobs = 1;             // runs at once
+  int threads_per_run = 1;  // solver threads of each run
+  bool all_speeds = false;  // run the speeds above a configuration's passing speed too
+  bool retry_failed = false;  // run again the runs that failed before (error.txt)
+  std::string out_dir;
+  /// Called on each run's spec before it runs (tests: a shorter time limit).
+  std::function<void(ScenarioSpec&)> adjust;
+};
+
+/// The configurations of a sweep, in order (scenario, angle, berm, height).
+/// Throws std::invalid_argument for an unknown scenario or berm, a height
+/// outside (0, 10] m, an angle outside [1, 90) deg for S3.
+std::vector<SweepConfig> sweepConfigs(const SweepSpec& spec);
+/// The speeds of a scenario [km/h], ascending.
+std::vector<double> sweepSpeeds(const SweepSpec& spec, const std::string& scenario);
+/// The spec of one run (its berm_file set to the configuration's berm).
+ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double speed_kmh);
+/// The berm file of a configuration, relative to out_dir ("berms/...").
+std::string sweepBermFile(const SweepSpec& spec, const SweepConfig& c);
+/// The run folder, relative to out_dir ("runs/<config>_<v>kmh").
+std::string sweepRunDir(const SweepConfig& c, double speed_kmh);
+
+/// The critical velocity of one configuration for one criterion.
+struct CriticalRow {
+  SweepConfig config;
+  double top_width_m = 0.0;
+  std::string criterion;  // "C1", "C2"
+  double line_x_m = 0.0;
+  CriticalVelocity cv;
+  double max_modelled_kmh = 0.0;  // the top of the configuration's speed range
+  std::size_t runs = 0;           // finished runs used
+  std::string resolution;
+  std::size_t particles = 0;
+};
+
+/// Groups finished runs by configuration and interpolates each criterion
+/// (C2 not for S1). max_modelled_kmh of a configuration: the largest of its
+/// runs' speeds and `max_speed_kmh(scenario)` when given.
+std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& runs,
+                                            const std::function<double(const std::string&)>& max_speed_kmh = {});
+
+/// CSV texts (a header line, then one line per row).
+std::string resultsCsv(const std::vector<SweepRunSummary>& runs);
+std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows);
+
+/// What the sweep does: generate a berm file, run one scenario. Tests put
+/// cheap stand-ins here.
+struct SweepBackend {
+  std::function<std::size_t(const ScenarioSpec&, const std::string& file)> make_berm = generateScenarioBerm;
+  std::function<ScenarioResult(const ScenarioSpec&)> run = runScenario;
+};
+
+/// The state of a sweep, for progress reports.
+struct SweepStatus {
+  std::size_t total = 0;      // runs of the sweep (before skipping)
+  std::size_t done = 0;       // finished: run now or resumed
+  std::size_t resumed = 0;    // of done: read from an earlier sweep
+  std::size_t skipped = 0;    // above a passing speed
+  std::size_t failed = 0;
+  std::size_t berms_made = 0;
+  double elapsed_s = 0.0;
+  double eta_s = -1.0;        // -1: not known yet
+  std::string event;          // what just happened ("" for a periodic report)
+  /// The runs in flight: "<run> t 3.2 s" (or "<berm>: generating").
+  std::vector<std::string> running;
+};
+
+struct SweepOutcome {
+  std::vector<SweepRunSummary> runs;   // finished, by configuration and speed
+  std::vector<CriticalRow> critical;
+  SweepStatus status;
+  std::vector<std::string> failures;   // "<run>: <message>"
+};
+
+/// Runs the sweep (see the top of this file). `progress` is called after
+/// each event and every `progress_interval_s` in between, from the calling
+/// thread. Throws std::invalid_argument for a bad spec, AssetError when
+/// out_dir holds a sweep with other shared settings or cannot be written.
+SweepOutcome runSweep(const SweepSpec& spec, const SweepBackend& backend = SweepBackend(),
+                      const std::function<void(const SweepStatus&)>& progress = {},
+                      double progress_interval_s = 30.0);
+
+}  // namespace berm_sim

@@ -1,0 +1,278 @@
+// `berm_sim sweep`: speed sweeps, critical velocities and design charts
+// (sweep.h). See README.md, "berm_sim sweep".
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/package_files.h"
+#include "berm_sim/study/sweep.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace berm_sim {
+
+namespace {
+
+const char* kSweepUsage =
+    "usage: berm_sim sweep [options]\n"
+    "\n"
+    "Runs every configuration (scenario x angle x berm x height) at increasing\n"
+    "approach speeds, in parallel, and writes the critical velocities and design\n"
+    "charts (model.md section 7). A killed sweep resumes where it stopped: run the\n"
+    "same command again.\n"
+    "\n"
+    "Options (the same keys, without the dashes and with _ for -, in --file;\n"
+    "lists are comma-separated or YAML lists):\n"
+    "  --file FILE        a YAML file of these options; the command line overrides it\n"
+    "  --scenarios LIST   of S1, S2, S3, S4 (default all four)\n"
+    "  --berms LIST       of tri, tra1, tra2 (default Table 9: S1 tri, S2-S4 all three)\n"
+    "  --heights LIST     berm heights in m (default 2,3,4)\n"
+    "  --speeds LIST      approach speeds in km/h, or FROM:TO:STEP (default Table 9:\n"
+    "                     S1 5-30, S2-S4 10-70, in --speed-step steps)\n"
+    "  --speed-step V     default range step (default 5 km/h)\n"
+    "  --angles LIST      S3 approach angles beta in deg (default 10,30)\n"
+    "  --resolution R     coarse (PSD x 2) or full (default coarse)\n"
+    "  --length M         berm length (default 30 m S1/S2, 60 m S3/S4)\n"
+    "  --seed N           berm sampling seed (default 1)\n"
+    "  --max-time S       simulated time limit of each run (default 20)\n"
+    "  --jobs N           runs at once (default: cores / threads)\n"
+    "  --threads N        solver threads of each run (default 1)\n"
+    "  --all-speeds       also run the speeds above a configuration's passing speed\n"
+    "  --retry-failed     run again the runs an earlier sweep recorded as failed\n"
+    "  --out DIR          sweep folder (default sweeps/<resolution>)\n"
+    "  --no-charts        do not draw the design charts (scripts/design_charts)\n"
+    "  --dry-run          list the configurations and runs, run nothing\n"
+    "  --progress-interval S  seconds between progress lines (default 30)\n"
+    "  -h, --help         this text\n"
+    "\n"
+    "Writes into DIR: sweep.json, berms/, runs/<config>_<v>kmh/{result.json,\n"
+    "timeseries.csv}, results.csv, critical_velocities.csv and charts/design_*.{png,svg}.\n"
+    "Exit status: 0 all runs finished, 1 some runs failed (listed at the end),\n"
+    "2 bad usage, 3 a rejected file.\n";
+
+[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kSweepUsage); }
+
+struct SweepOptions {
+  SweepSpec spec;
+  bool no_charts = false, dry_run = false, jobs_set = false;
+  double progress_interval = 30.0;
+};
+
+std::vector<std::string> splitList(std::string text) {
+  for (char& c : text)
+    if (c == '[' || c == ']') c = ' ';
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b == std::string::npos) usageError("empty item in list '" + text + "'");
+    out.push_back(item.substr(b, e - b + 1));
+  }
+  if (out.empty()) usageError("empty list");
+  return out;
+}
+
+std::vector<double> numberList(const std::string& opt, const std::string& text) {
+  std::vector<double> out;
+  for (const std::string& s : splitList(text)) out.push_back(cli::parseNumber(opt, s, kSweepUsage));
+  return out;
+}
+
+std::vector<double> speedList(const std::string& text) {
+  if (text.find(':') == std::string::npos) return numberList("--speeds", text);
+  std::vector<double> p;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ':')) p.push_back(cli::parseNumber("--speeds", item, kSweepUsage));
+  if (p.size() != 3 || !(p[2] > 0.0) || !(p[1] >= p[0]))
+    usageError("--speeds: FROM:TO:STEP needs FROM <= TO and STEP > 0, got '" + text + "'");
+  if ((p[1] - p[0]) / p[2] > 1000) usageError("--speeds: more than 1000 speeds");
+  std::vector<double> out;
+  for (int i = 0; p[0] + i * p[2] <= p[1] + 1e-9; ++i) out.push_back(p[0] + i * p[2]);
+  return out;
+}
+
+double wholeNumber(const std::string& opt, const std::string& v, double lo, double hi) {
+  const double x = cli::parseNumber(opt, v, kSweepUsage);
+  if (x < lo || x > hi || x != std::floor(x))
+    usageError(opt + " must be a whole number in [" + std::to_string(static_cast<long>(lo)) + ", " +
+               std::to_string(static_cast<long>(hi)) + "]");
+  return x;
+}
+
+void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
+  std::string n = name;
+  std::replace(n.begin(), n.end(), '_', '-');
+  SweepSpec& s = o.spec;
+  const std::string opt = "--" + n;
+  auto flag = [&]() { return v == "true" || v == "1"; };
+  if (n == "scenarios") {
+    s.scenarios.clear();
+    for (std::string x : splitList(v)) {
+      if (x.size() == 1) x = "S" + x;
+      if (x[0] == 's') x[0] = 'S';
+      s.scenarios.push_back(x);
+    }
+  } else if (n == "berms") {
+    s.berms.clear();
+    for (std::string x : splitList(v)) {
+      for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      s.berms.push_back(x);
+    }
+  } else if (n == "heights") s.heights = numberList(opt, v);
+  else if (n == "speeds") s.speeds = speedList(v);
+  else if (n == "speed-step") s.speed_step_kmh = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "angles") s.s3_angles = numberList(opt, v);
+  else if (n == "resolution") s.resolution = v;
+  else if (n == "length") s.length_m = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "seed") s.seed = static_cast<std::uint64_t>(wholeNumber(opt, v, 0, 9.0e15));
+  else if (n == "max-time") s.max_time_s = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "jobs") {
+    s.jobs = static_cast<int>(wholeNumber(opt, v, 1, 256));
+    o.jobs_set = true;
+  } else if (n == "threads") s.threads_per_run = static_cast<int>(wholeNumber(opt, v, 1, 256));
+  else if (n == "all-speeds") s.all_speeds = flag();
+  else if (n == "retry-failed") s.retry_failed = flag();
+  else if (n == "out") s.out_dir = v;
+  else if (n == "no-charts") o.no_charts = flag();
+  else if (n == "dry-run") o.dry_run = flag();
+  else if (n == "progress-interval") {
+    o.progress_interval = cli::parseNumber(opt, v, kSweepUsage);
+    if (!(o.progress_interval >= 1.0)) usageError("--progress-interval must be at least 1 s");
+  } else usageError("unknown option '" + name + "'");
+}
+
+std::string duration(double s) {
+  char buf[32];
+  const long t = std::lround(std::max(0.0, s));
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  return buf;
+}
+
+void printStatus(const SweepStatus& st) {
+  std::string line = "berm_sim sweep: [" + std::to_string(st.done) + "/" + std::to_string(st.total - st.skipped) +
+                     " runs done";
+  if (st.resumed) line += ", " + std::to_string(st.resumed) + " resumed";
+  if (st.skipped) line += ", " + std::to_string(st.skipped) + " skipped above a passing speed";
+  if (st.failed) line += ", " + std::to_string(st.failed) + " failed";
+  line += "] ";
+  if (!st.event.empty()) {
+    line += st.event;
+  } else {
+    line += "running:";
+    for (std::size_t i = 0; i < st.running.size(); ++i) line += (i ? "; " : " ") + st.running[i];
+  }
+  line += " | elapsed " + duration(st.elapsed_s);
+  if (st.eta_s >= 0.0) line += ", ETA at most " + duration(st.eta_s);
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+}  // namespace
+
+int sweepCommand(int argc, char** argv) {
+  SweepOptions o;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kSweepUsage, stdout);
+      return 0;
+    }
+    if (a == "--file") {
+      if (i + 1 >= argc) usageError("--file needs a value");
+      const YamlNode y = YamlNode::loadFile(argv[i + 1]);
+      for (const std::string& k : y.keys()) {
+        const YamlNode v = y.child(k);
+        std::string text;
+        if (v.isSequence()) {
+          for (const YamlNode& item : v.items()) text += (text.empty() ? "" : ",") + item.asString();
+        } else {
+          text = v.asString();
+        }
+        setOption(o, k, text);
+      }
+    }
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'");
+    const std::string name = a.substr(2);
+    if (name == "all-speeds" || name == "retry-failed" || name == "no-charts" || name == "dry-run") {
+      setOption(o, name, "true");
+      continue;
+    }
+    if (i + 1 >= argc) usageError(a + " needs a value");
+    const std::string v = argv[++i];
+    if (name == "file") continue;
+    setOption(o, name, v);
+  }
+  SweepSpec& s = o.spec;
+  if (s.out_dir.empty()) s.out_dir = "sweeps/" + s.resolution;
+  if (!o.jobs_set) {
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    s.jobs = std::max(1, static_cast<int>(cores) / s.threads_per_run);
+  }
+  std::vector<SweepConfig> configs;
+  try {
+    configs = sweepConfigs(s);
+  } catch (const std::invalid_argument& e) {
+    usageError(std::string(e.what()).substr(7));  // without "sweep: "
+  }
+  std::size_t total = 0;
+  for (const SweepConfig& c : configs) total += sweepSpeeds(s, c.scenario).size();
+  std::fprintf(stderr, "berm_sim sweep: %zu configurations, %zu runs at most, resolution %s, %d job(s) x %d thread(s) -> %s\n",
+               configs.size(), total, s.resolution.c_str(), s.jobs, s.threads_per_run, s.out_dir.c_str());
+  if (o.dry_run) {
+    for (const SweepConfig& c : configs) {
+      std::printf("%s:", c.key().c_str());
+      for (double v : sweepSpeeds(s, c.scenario)) std::printf(" %g", v);
+      std::printf(" km/h  (berm %s)\n", sweepBermFile(s, c).c_str());
+    }
+    return 0;
+  }
+
+  const SweepOutcome out = runSweep(s, SweepBackend(), printStatus, o.progress_interval);
+  printStatus(out.status);
+
+  std::printf("%-18s %-4s %14s  %s\n", "configuration", "crit", "v_c (km/h)", "bracket");
+  for (const CriticalRow& r : out.critical) {
+    char v[64], br[96];
+    if (r.cv.kind == CriticalVelocity::Kind::Interpolated) {
+      std::snprintf(v, sizeof v, "%.1f", r.cv.kmh);
+      std::snprintf(br, sizeof br, "between %g and %g", r.cv.lo_kmh, r.cv.hi_kmh);
+    } else if (r.cv.kind == CriticalVelocity::Kind::BelowRange) {
+      std::snprintf(v, sizeof v, "< %g", r.cv.kmh);
+      std::snprintf(br, sizeof br, "passes at the lowest speed");
+    } else {
+      std::snprintf(v, sizeof v, "> %g", r.cv.kmh);
+      std::snprintf(br, sizeof br, "above the maximum modelled speed");
+    }
+    std::printf("%-18s %-4s %14s  %s (%zu runs)\n", r.config.key().c_str(), r.criterion.c_str(), v, br, r.runs);
+  }
+  std::printf("tables: %s/critical_velocities.csv, %s/results.csv\n", s.out_dir.c_str(), s.out_dir.c_str());
+
+  if (!o.no_charts && !out.critical.empty()) {
+    std::string script;
+    try {
+      script = packageFile("scripts/design_charts", "the design chart script");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "berm_sim sweep: no charts: %s\n", e.what());
+    }
+    if (!script.empty()) {
+      const std::string cmd = "PATH=/usr/bin:$PATH python3 '" + script + "' '" + s.out_dir + "'";
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "berm_sim sweep: the design charts failed; run: %s\n", cmd.c_str());
+    }
+  }
+  for (const std::string& f : out.failures) std::fprintf(stderr, "berm_sim sweep: failed: %s\n", f.c_str());
+  return out.failures.empty() ? 0 : 1;
+}
+
+}  // namespace berm_sim

@@ -1,0 +1,641 @@
+#include "berm_sim/study/sweep.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "berm_sim/assets/asset_error.h"
+#include "berm_sim/assets/output_files.h"
+#include "berm_sim/assets/yaml_util.h"
+
+namespace berm_sim {
+
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string csvNum(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+bool knownScenario(const std::string& s) { return s == "S1" || s == "S2" || s == "S3" || s == "S4"; }
+bool knownBerm(const std::string& b) { return b == "tri" || b == "tra1" || b == "tra2"; }
+
+std::string lowerBerm(std::string type) {
+  for (char& ch : type) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return type;
+}
+
+double bermLength(const SweepSpec& spec, const std::string& scenario) {
+  if (spec.length_m > 0.0) return spec.length_m;
+  return scenario == "S3" || scenario == "S4" ? 60.0 : 30.0;
+}
+
+/// The last line of a configuration: C2, or C1 where C2 does not apply (S1).
+bool passedLastLine(const SweepRunSummary& r) {
+  return r.max_wheel_pos_m >= (r.c2_applies ? r.c2_x_m : r.c1_x_m);
+}
+
+void validateSpec(const SweepSpec& s) {
+  if (s.scenarios.empty()) throw std::invalid_argument("sweep: no scenarios");
+  for (const std::string& sc : s.scenarios)
+    if (!knownScenario(sc)) throw std::invalid_argument("sweep: unknown scenario '" + sc + "' (S1, S2, S3, S4)");
+  for (const std::string& b : s.berms)
+    if (!knownBerm(b)) throw std::invalid_argument("sweep: unknown berm '" + b + "' (tri, tra1, tra2)");
+  if (s.heights.empty()) throw std::invalid_argument("sweep: no heights");
+  for (double h : s.heights)
+    if (!(h > 0.0 && h <= 10.0)) throw std::invalid_argument("sweep: heights must be in (0, 10] m, got " + fmt(h));
+  for (double v : s.speeds)
+    if (!(v > 0.0 && v <= 200.0)) throw std::invalid_argument("sweep: speeds must be in (0, 200] km/h, got " + fmt(v));
+  if (!(s.speed_step_kmh > 0.0 && s.speed_step_kmh <= 100.0))
+    throw std::invalid_argument("sweep: the speed step must be in (0, 100] km/h");
+  for (double a : s.s3_angles)
+    if (!(a >= 1.0 && a < 90.0)) throw std::invalid_argument("sweep: S3 angles must be in [1, 90) deg, got " + fmt(a));
+  if (s.resolution != "coarse" && s.resolution != "full")
+    throw std::invalid_argument("sweep: the resolution must be coarse or full");
+  if (!(s.length_m <= 0.0 || (s.length_m >= 5.0 && s.length_m <= 200.0)))
+    throw std::invalid_argument("sweep: the berm length must be in [5, 200] m");
+  if (!(s.max_time_s > 0.0 && s.max_time_s <= 600.0)) throw std::invalid_argument("sweep: the time limit must be in (0, 600] s");
+  if (s.jobs < 1 || s.jobs > 256) throw std::invalid_argument("sweep: jobs must be 1-256");
+  if (s.threads_per_run < 1 || s.threads_per_run > 256) throw std::invalid_argument("sweep: threads per run must be 1-256");
+  if (s.out_dir.empty()) throw std::invalid_argument("sweep: no output folder");
+}
+
+/// The settings all runs in a sweep folder share, as JSON.
+std::string sharedSettingsJson(const SweepSpec& s) {
+  std::ostringstream o;
+  o << "{\"resolution\": \"" << s.resolution << "\", \"seed\": " << s.seed << ", \"max_time_s\": " << fmt(s.max_time_s)
+    << ", \"length_m\": " << fmt(std::max(0.0, s.length_m)) << "}\n";
+  return o.str();
+}
+
+/// Writes sweep.json, or checks an existing one against this sweep.
+void claimFolder(const SweepSpec& s) {
+  makeDirectories(s.out_dir + "/runs");
+  makeDirectories(s.out_dir + "/berms");
+  const std::string file = s.out_dir + "/sweep.json";
+  if (!fileExists(file)) {
+    writeFileAtomically(file, sharedSettingsJson(s));
+    return;
+  }
+  const YamlNode y = YamlNode::loadFile(file);
+  auto mismatch = [&](const std::string& what, const std::string& theirs, const std::string& ours) {
+    throw AssetError(file, what,
+                     "this folder holds a sweep with " + what + " " + theirs + ", this sweep asks for " + ours +
+                         ": choose another --out, or the same settings to resume");
+  };
+  if (y.getString("resolution") != s.resolution) mismatch("resolution", y.getString("resolution"), s.resolution);
+  if (y.getString("seed") != std::to_string(s.seed)) mismatch("seed", y.getString("seed"), std::to_string(s.seed));
+  if (y.getDouble("max_time_s") != std::stod(fmt(s.max_time_s)))
+    mismatch("max_time_s", fmt(y.getDouble("max_time_s")), fmt(s.max_time_s));
+  if (y.getDouble("length_m") != std::stod(fmt(std::max(0.0, s.length_m))))
+    mismatch("length_m", fmt(y.getDouble("length_m")), fmt(std::max(0.0, s.length_m)));
+}
+
+std::string readText(const std::string& file) {
+  std::ifstream f(file);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string t = ss.str();
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
+  return t;
+}
+
+}  // namespace
+
+std::string SweepConfig::key() const {
+  std::string k = scenario;
+  if (scenario == "S3") k += "_b" + fmt(angle_deg);
+  return k + "_" + berm + "_H" + fmt(height_m);
+}
+
+SweepRunSummary runSummary(const ScenarioResult& r) {
+  SweepRunSummary s;
+  s.config.scenario = r.scenario;
+  s.config.angle_deg = r.angle_deg;
+  s.config.berm = lowerBerm(r.berm);
+  s.config.height_m = r.height_m;
+  s.speed_kmh = r.speed_kmh;
+  s.top_width_m = r.top_width_m;
+  s.resolution = r.resolution;
+  s.particles = r.particles;
+  s.stopped = r.stopped;
+  s.passed_c1 = r.criteria.passed_c1;
+  s.passed_c2 = r.lines.c2_applies && r.criteria.passed_c2;
+  s.c2_applies = r.lines.c2_applies;
+  s.c1_x_m = r.lines.c1_x;
+  s.c2_x_m = r.lines.c2_x;
+  s.max_wheel_pos_m = r.criteria.max_wheel_pos_m;
+  s.max_wheel_x_m = r.criteria.max_wheel_x_m;
+  s.max_climb_m = r.criteria.max_climb_m;
+  s.wall_s = r.wall_s;
+  return s;
+}
+
+SweepRunSummary readRunSummary(const std::string& file) {
+  const YamlNode y = YamlNode::loadFile(file);
+  if (!y.isMap()) throw AssetError(file, "", "not a run result (expected a JSON object)");
+  SweepRunSummary s;
+  s.config.scenario = y.getString("scenario");
+  s.config.angle_deg = y.getDouble("angle_deg");
+  s.config.berm = lowerBerm(y.getString("berm"));
+  s.config.height_m = y.getDouble("height_m");
+  s.speed_kmh = y.getDouble("speed_kmh");
+  s.top_width_m = y.getDouble("top_width_m");
+  s.resolution = y.getString("resolution");
+  s.particles = static_cast<std::size_t>(y.getDouble("particles"));
+  s.stopped = y.getBool("stopped");
+  s.passed_c1 = y.getBool("passed_c1");
+  s.c2_applies = y.has("passed_c2");  // null in S1
+  s.passed_c2 = s.c2_applies && y.getBool("passed_c2");
+  s.c1_x_m = y.getDouble("c1_x_m");
+  s.c2_x_m = y.has("c2_x_m") ? y.getDouble("c2_x_m") : NAN;
+  s.max_wheel_pos_m = y.getDouble("max_wheel_pos_m");
+  s.max_wheel_x_m = y.getDouble("max_wheel_x_m");
+  s.max_climb_m = y.getDouble("max_climb_m");
+  s.wall_s = y.getDouble("wall_s");
+  return s;
+}
+
+std::vector<SweepConfig> sweepConfigs(const SweepSpec& spec) {
+  validateSpec(spec);
+  std::vector<SweepConfig> out;
+  for (const std::string& sc : spec.scenarios) {
+    std::vector<double> angles{sc == "S4" ? 0.0 : 90.0};
+    if (sc == "S3") angles = spec.s3_angles;
+    std::vector<std::string> berms = spec.berms;
+    if (berms.empty()) berms = sc == "S1" ? std::vector<std::string>{"tri"} : std::vector<std::string>{"tri", "tra1", "tra2"};
+    for (double a : angles)
+      for (const std::string& b : berms)
+        for (double h : spec.heights) {
+          SweepConfig c;
+          c.scenario = sc;
+          c.angle_deg = a;
+          c.berm = b;
+          c.height_m = h;
+          if (std::none_of(out.begin(), out.end(), [&](const SweepConfig& o) { return o.key() == c.key(); }))
+            out.push_back(c);
+        }
+  }
+  return out;
+}
+
+std::vector<double> sweepSpeeds(const SweepSpec& spec, const std::string& scenario) {
+  std::vector<double> v = spec.speeds;
+  if (v.empty()) {
+    const double lo = scenario == "S1" ? 5.0 : 10.0, hi = scenario == "S1" ? 30.0 : 70.0;
+    for (int i = 0; lo + i * spec.speed_step_kmh <= hi + 1e-9; ++i) v.push_back(lo + i * spec.speed_step_kmh);
+  }
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+std::string sweepBermFile(const SweepSpec& spec, const SweepConfig& c) {
+  return "berms/" + c.berm + "_H" + fmt(c.height_m) + "_L" + fmt(bermLength(spec, c.scenario)) + ".berm";
+}
+
+std::string sweepRunDir(const SweepConfig& c, double speed_kmh) {
+  return "runs/" + c.key() + "_" + fmt(speed_kmh) + "kmh";
+}
+
+ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double speed_kmh) {
+  ScenarioSpec s = studyScenarioSpec(c.scenario, c.berm, c.height_m, speed_kmh, spec.resolution,
+                                     bermLength(spec, c.scenario));
+  s.angle_deg = c.angle_deg;
+  s.seed = spec.seed;
+  s.max_time_s = spec.max_time_s;
+  s.threads = spec.threads_per_run;
+  s.berm_file = spec.out_dir + "/" + sweepBermFile(spec, c);
+  if (spec.adjust) spec.adjust(s);
+  return s;
+}
+
+std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& runs,
+                                            const std::function<double(const std::string&)>& max_speed_kmh) {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const SweepRunSummary*>> groups;
+  for (const SweepRunSummary& r : runs) {
+    const std::string k = r.config.key();
+    if (!groups.count(k)) order.push_back(k);
+    groups[k].push_back(&r);
+  }
+  std::vector<CriticalRow> rows;
+  for (const std::string& k : order) {
+    const std::vector<const SweepRunSummary*>& g = groups[k];
+    const SweepRunSummary& first = *g.front();
+    double vmax = max_speed_kmh ? max_speed_kmh(first.config.scenario) : 0.0;
+    std::size_t particles = 0;
+    for (const SweepRunSummary* r : g) {
+      vmax = std::max(vmax, r->speed_kmh);
+      particles = std::max(particles, r->particles);
+    }
+    for (int crit = 1; crit <= 2; ++crit) {
+      if (crit == 2 && !first.c2_applies) continue;
+      CriticalRow row;
+      row.config = first.config;
+      row.top_width_m = first.top_width_m;
+      row.criterion = crit == 1 ? "C1" : "C2";
+      row.line_x_m = crit == 1 ? first.c1_x_m : first.c2_x_m;
+      std::vector<SpeedRun> sr;
+      for (const SweepRunSummary* r : g) sr.push_back({r->speed_kmh, r->max_wheel_pos_m});
+      row.cv = criticalVelocity(sr, row.line_x_m);
+      row.max_modelled_kmh = vmax;
+      row.runs = g.size();
+      row.resolution = first.resolution;
+      row.particles = particles;
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string resultsCsv(const std::vector<SweepRunSummary>& runs) {
+  std::ostringstream o;
+  o << "run,scenario,angle_deg,berm,height_m,top_width_m,speed_kmh,resolution,particles,stopped,passed_c1,passed_c2,"
+       "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s\n";
+  for (const SweepRunSummary& r : runs) {
+    o << sweepRunDir(r.config, r.speed_kmh).substr(5) << "," << r.config.scenario << "," << csvNum(r.config.angle_deg)
+      << "," << r.config.berm << "," << csvNum(r.config.height_m) << "," << csvNum(r.top_width_m) << ","
+      << csvNum(r.speed_kmh) << "," << r.resolution << "," << r.particles << "," << (r.stopped ? 1 : 0) << ","
+      << (r.passed_c1 ? 1 : 0) << "," << (r.c2_applies ? (r.passed_c2 ? "1" : "0") : "") << ","
+      << csvNum(r.max_wheel_pos_m) << "," << csvNum(r.c1_x_m) << "," << (r.c2_applies ? csvNum(r.c2_x_m) : "") << ","
+      << csvNum(r.max_wheel_x_m) << "," << csvNum(r.max_climb_m) << "," << csvNum(r.wall_s) << "\n";
+  }
+  return o.str();
+}
+
+std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows) {
+  std::ostringstream o;
+  o << "scenario,angle_deg,berm,height_m,top_width_m,criterion,line_x_m,critical_kmh,kind,lo_kmh,hi_kmh,"
+       "max_modelled_kmh,runs,resolution,particles\n";
+  for (const CriticalRow& r : rows) {
+    o << r.config.scenario << "," << csvNum(r.config.angle_deg) << "," << r.config.berm << ","
+      << csvNum(r.config.height_m) << "," << csvNum(r.top_width_m) << "," << r.criterion << "," << csvNum(r.line_x_m)
+      << "," << csvNum(r.cv.kmh) << "," << r.cv.kindName() << "," << csvNum(r.cv.lo_kmh) << "," << csvNum(r.cv.hi_kmh)
+      << "," << csvNum(r.max_modelled_kmh) << "," << r.runs << "," << r.resolution << "," << r.particles << "\n";
+  }
+  return o.str();
+}
+
+namespace {
+
+/// The scheduler of runSweep: all state behind one mutex.
+class SweepRunner {
+ public:
+  SweepRunner(const SweepSpec& spec, const SweepBackend& backend) : spec_(spec), backend_(backend) {
+    configs_ = sweepConfigs(spec);
+    for (std::size_t c = 0; c < configs_.size(); ++c) {
+      const std::string bf = sweepBermFile(spec, configs_[c]);
+      if (!berm_index_.count(bf)) {
+        berm_index_[bf] = berms_.size();
+        Berm b;
+        b.file = bf;
+        b.example = c;
+        b.state = fileExists(spec.out_dir + "/" + bf) ? Berm::Ready : Berm::Missing;
+        berms_.push_back(b);
+      }
+      config_berm_.push_back(berm_index_[bf]);
+      std::vector<Run> rs;
+      for (double v : sweepSpeeds(spec, configs_[c].scenario)) {
+        Run r;
+        r.config = c;
+        r.speed = v;
+        r.dir = sweepRunDir(configs_[c], v);
+        const std::string base = spec.out_dir + "/" + r.dir;
+        if (fileExists(base + "/result.json")) {
+          r.summary = readRunSummary(base + "/result.json");
+          r.state = Run::Done;
+          ++status_.resumed;
+          ++status_.done;
+        } else if (fileExists(base + "/error.txt")) {
+          if (spec.retry_failed) {
+            std::remove((base + "/error.txt").c_str());
+          } else {
+            r.state = Run::Failed;
+            r.error = readText(base + "/error.txt");
+            ++status_.failed;
+            failures_.push_back(r.dir.substr(5) + ": " + r.error + " (earlier sweep; --retry-failed runs it again)");
+          }
+        }
+        rs.push_back(r);
+        max_levels_ = std::max(max_levels_, rs.size());
+      }
+      runs_.push_back(rs);
+      status_.total += rs.size();
+    }
+    applyCuts();
+  }
+
+  SweepOutcome run(const std::function<void(const SweepStatus&)>& progress, double interval_s) {
+    t0_ = std::chrono::steady_clock::now();
+    std::vector<std::thread> workers;
+    for (int j = 0; j < spec_.jobs; ++j) workers.emplace_back([this] { work(); });
+    {
+      std::unique_lock<std::mutex> lk(m_);
+      auto next = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
+      while (true) {
+        report_cv_.wait_until(lk, next, [&] { return !events_.empty() || finished_workers_ == spec_.jobs; });
+        while (!events_.empty()) {
+          const std::string e = events_.front();
+          events_.pop_front();
+          if (progress) {
+            SweepStatus st = statusLocked();
+            st.event = e;
+            lk.unlock();
+            progress(st);
+            lk.lock();
+          }
+        }
+        if (finished_workers_ == spec_.jobs) break;
+        if (std::chrono::steady_clock::now() >= next) {
+          next = std::chrono::steady_clock::now() + std::chrono::duration<double>(interval_s);
+          if (progress) {
+            const SweepStatus st = statusLocked();
+            lk.unlock();
+            progress(st);
+            lk.lock();
+          }
+        }
+      }
+    }
+    for (std::thread& t : workers) t.join();
+    SweepOutcome out;
+    std::lock_guard<std::mutex> lk(m_);
+    out.runs = finishedLocked();
+    out.critical = criticalLocked(out.runs);
+    out.status = statusLocked();
+    out.failures = failures_;
+    return out;
+  }
+
+  void writeTables() {
+    std::lock_guard<std::mutex> lk(m_);
+    writeTablesLocked();
+  }
+
+ private:
+  struct Berm {
+    enum State { Missing, Generating, Ready, Failed } state = Missing;
+    std::string file, error;
+    std::size_t example = 0;  // a configuration on this berm
+  };
+  struct Run {
+    enum State { Pending, Running, Done, Skipped, Failed } state = Pending;
+    std::size_t config = 0;
+    double speed = 0.0;
+    std::string dir, error;
+    SweepRunSummary summary;
+    double sim_t = 0.0;
+  };
+  struct Task {
+    Run* run = nullptr;
+    Berm* berm = nullptr;
+  };
+
+  void applyCuts() {
+    if (spec_.all_speeds) return;
+    for (std::vector<Run>& rs : runs_) {
+      double cut = INFINITY;
+      for (const Run& r : rs)
+        if (r.state == Run::Done && passedLastLine(r.summary)) cut = std::min(cut, r.speed);
+      for (Run& r : rs)
+        if (r.state == Run::Pending && r.speed > cut) {
+          r.state = Run::Skipped;
+          ++status_.skipped;
+        }
+    }
+  }
+
+  /// The next task, or none (both null) when nothing can start now.
+  Task pick() {
+    for (std::size_t level = 0; level < max_levels_; ++level)
+      for (std::size_t c = 0; c < runs_.size(); ++c) {
+        if (level >= runs_[c].size()) continue;
+        Run& r = runs_[c][level];
+        if (r.state == Run::Pending && berms_[config_berm_[c]].state == Berm::Ready) return {&r, nullptr};
+      }
+    for (std::size_t c = 0; c < runs_.size(); ++c) {
+      Berm& b = berms_[config_berm_[c]];
+      if (b.state != Berm::Missing) continue;
+      if (std::any_of(runs_[c].begin(), runs_[c].end(), [](const Run& r) { return r.state == Run::Pending; }))
+        return {nullptr, &b};
+    }
+    return {};
+  }
+
+  bool anythingRunning() const {
+    for (const Berm& b : berms_)
+      if (b.state == Berm::Generating) return true;
+    for (const std::vector<Run>& rs : runs_)
+      for (const Run& r : rs)
+        if (r.state == Run::Running) return true;
+    return false;
+  }
+
+  void work() {
+    std::unique_lock<std::mutex> lk(m_);
+    while (true) {
+      const Task t = pick();
+      if (t.run) {
+        t.run->state = Run::Running;
+        lk.unlock();
+        doRun(*t.run);
+        lk.lock();
+      } else if (t.berm) {
+        t.berm->state = Berm::Generating;
+        lk.unlock();
+        doBerm(*t.berm);
+        lk.lock();
+      } else if (anythingRunning()) {
+        work_cv_.wait(lk);
+        continue;
+      } else {
+        break;
+      }
+      work_cv_.notify_all();
+    }
+    ++finished_workers_;
+    report_cv_.notify_all();
+    work_cv_.notify_all();
+  }
+
+  void doBerm(Berm& b) {
+    ScenarioSpec s = sweepRunSpec(spec_, configs_[b.example], 10.0);
+    s.berm_file.clear();
+    const std::string file = spec_.out_dir + "/" + b.file;
+    std::string error;
+    std::size_t n = 0;
+    try {
+      n = backend_.make_berm(s, file);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::lock_guard<std::mutex> lk(m_);
+    if (error.empty()) {
+      b.state = Berm::Ready;
+      ++status_.berms_made;
+      events_.push_back("berm " + b.file + ": " + std::to_string(n) + " particles");
+    } else {
+      b.state = Berm::Failed;
+      b.error = error;
+      // Every configuration on this berm fails: nothing can run on it.
+      for (std::size_t c = 0; c < runs_.size(); ++c) {
+        if (&berms_[config_berm_[c]] != &b) continue;
+        for (Run& r : runs_[c]) {
+          if (r.state != Run::Pending) continue;
+          r.state = Run::Failed;
+          ++status_.failed;
+          failures_.push_back(r.dir.substr(5) + ": berm " + b.file + ": " + error);
+        }
+      }
+      events_.push_back("berm " + b.file + " failed: " + error);
+    }
+    report_cv_.notify_all();
+  }
+
+  void doRun(Run& r) {
+    ScenarioSpec s = sweepRunSpec(spec_, configs_[r.config], r.speed);
+    s.progress = [this, &r](double t, double, double) {
+      std::lock_guard<std::mutex> lk(m_);
+      r.sim_t = t;
+    };
+    const std::string dir = spec_.out_dir + "/" + r.dir;
+    const auto w0 = std::chrono::steady_clock::now();
+    std::string error;
+    SweepRunSummary summary;
+    try {
+      const ScenarioResult res = backend_.run(s);
+      writeScenarioOutputs(dir, res);
+      summary = runSummary(res);
+    } catch (const std::exception& e) {
+      error = e.what();
+      try {
+        makeDirectories(dir);
+        writeFileAtomically(dir + "/error.txt", error + "\n");
+      } catch (const std::exception&) {
+        // The failure is still reported below and in the outcome.
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    std::lock_guard<std::mutex> lk(m_);
+    const std::string name = r.dir.substr(5);
+    if (error.empty()) {
+      r.state = Run::Done;
+      r.summary = summary;
+      ++status_.done;
+      run_wall_sum_ += wall;
+      ++runs_timed_;
+      applyCuts();
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%s: %s, stop position %.2f m, %.0f s", name.c_str(),
+                    passedLastLine(summary) ? "passed" : summary.passed_c1 ? "passed C1" : "held",
+                    summary.max_wheel_pos_m, wall);
+      events_.push_back(buf);
+    } else {
+      r.state = Run::Failed;
+      r.error = error;
+      ++status_.failed;
+      failures_.push_back(name + ": " + error);
+      events_.push_back(name + " failed: " + error);
+    }
+    try {
+      writeTablesLocked();
+    } catch (const std::exception& e) {
+      events_.push_back(std::string("cannot write the tables: ") + e.what());
+    }
+    report_cv_.notify_all();
+  }
+
+  std::vector<SweepRunSummary> finishedLocked() const {
+    std::vector<SweepRunSummary> out;
+    for (const std::vector<Run>& rs : runs_)
+      for (const Run& r : rs)
+        if (r.state == Run::Done) out.push_back(r.summary);
+    return out;
+  }
+
+  std::vector<CriticalRow> criticalLocked(const std::vector<SweepRunSummary>& done) const {
+    return criticalVelocities(done, [this](const std::string& sc) { return sweepSpeeds(spec_, sc).back(); });
+  }
+
+  void writeTablesLocked() {
+    const std::vector<SweepRunSummary> done = finishedLocked();
+    writeFileAtomically(spec_.out_dir + "/results.csv", resultsCsv(done));
+    writeFileAtomically(spec_.out_dir + "/critical_velocities.csv", criticalVelocitiesCsv(criticalLocked(done)));
+  }
+
+  SweepStatus statusLocked() const {
+    SweepStatus st = status_;
+    st.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    st.running.clear();
+    std::size_t pending = 0, running = 0;
+    for (const Berm& b : berms_)
+      if (b.state == Berm::Generating) st.running.push_back(b.file + ": generating");
+    for (const std::vector<Run>& rs : runs_)
+      for (const Run& r : rs) {
+        if (r.state == Run::Pending) ++pending;
+        if (r.state != Run::Running) continue;
+        ++running;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s t %.1f s", r.dir.substr(5).c_str(), r.sim_t);
+        st.running.push_back(buf);
+      }
+    if (runs_timed_ > 0) {
+      // At most: pending runs above a later passing speed are skipped.
+      const double mean = run_wall_sum_ / static_cast<double>(runs_timed_);
+      st.eta_s = mean * (static_cast<double>(pending) + 0.5 * static_cast<double>(running)) /
+                 static_cast<double>(spec_.jobs);
+    } else if (pending + running == 0) {
+      st.eta_s = 0.0;
+    }
+    return st;
+  }
+
+  const SweepSpec& spec_;
+  const SweepBackend& backend_;
+  std::vector<SweepConfig> configs_;
+  std::vector<Berm> berms_;
+  std::map<std::string, std::size_t> berm_index_;
+  std::vector<std::size_t> config_berm_;
+  std::vector<std::vector<Run>> runs_;  // per configuration, by speed
+  std::size_t max_levels_ = 0;
+  SweepStatus status_;
+  std::vector<std::string> failures_;
+  double run_wall_sum_ = 0.0;
+  std::size_t runs_timed_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+  std::mutex m_;
+  std::condition_variable work_cv_, report_cv_;
+  std::deque<std::string> events_;
+  int finished_workers_ = 0;
+};
+
+}  // namespace
+
+SweepOutcome runSweep(const SweepSpec& spec, const SweepBackend& backend,
+                      const std::function<void(const SweepStatus&)>& progress, double progress_interval_s) {
+  validateSpec(spec);
+  claimFolder(spec);
+  SweepRunner runner(spec, backend);
+  runner.writeTables();
+  return runner.run(progress, progress_interval_s);
+}
+
+}  // namespace berm_sim
