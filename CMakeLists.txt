@@ -69,7 +69,8 @@ if(NOT BERM_SIM_CORE_ONLY)
   target_compile_definitions(berm_sim_study PRIVATE BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   set_target_properties(berm_sim_study PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp)
+  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
+    src/programs/validation_report.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_study)
 endif()
 
@@ -115,5 +116,8 @@ if(BUILD_TESTING)
         BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
       gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     endforeach()
+    # The command line refuses bad input with status 2 and writes nothing.
+    add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
+    set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
   endif()
 endif()

@@ -9,8 +9,9 @@ ROS   := $(USR) [ ! -f $(BUILD)/devel/setup.bash ] || source $(BUILD)/devel/setu
          export ROS_PACKAGE_PATH=$(CURDIR)$${ROS_PACKAGE_PATH:+:$$ROS_PACKAGE_PATH};
 # With catkin the executables land in devel/lib/berm_sim/, without it in the build folder.
 DEMO  := $$(ls $(BUILD)/devel/lib/berm_sim/berm_sim_core_demo 2>/dev/null || echo $(BUILD)/berm_sim_core_demo)
+BERM_SIM := $$(ls $(BUILD)/devel/lib/berm_sim/berm_sim 2>/dev/null || echo $(BUILD)/berm_sim)
 
-.PHONY: deps configure build demo test bench clean
+.PHONY: deps configure build demo core-demo test bench clean
 
 deps:
 	$(USR) scripts/setup-deps
@@ -21,7 +22,12 @@ configure: deps
 build: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS)
 
+# The main job: the default scenario (S2 head-on, Tri H = 2 m, 20 km/h, coarse).
 demo: configure
+	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim
+	$(ROS) $(BERM_SIM) run --threads $(JOBS) $(ARGS)
+
+core-demo: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_core_demo
 	$(ROS) $(DEMO)
 

@@ -9,6 +9,8 @@
 // Exit status: 0 all checks passed, 1 a check failed, 2 bad usage, 3 an
 // input file was rejected or the simulation blew up.
 #include <algorithm>
+#include <chrono>
+#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +21,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
+#include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/package_files.h"
@@ -26,6 +29,7 @@
 #include "berm_sim/study/tilt_box.h"
 #include "berm_sim/study/truck_validation.h"
 #include "cli.h"
+#include "validation_report.h"
 #include "commands.h"
 
 namespace {
@@ -58,6 +62,11 @@ const char* kUsage =
     "                 a 1.8 m trapezium (top 3.2 m, base 9.5 m, 30 m): wheel climb and\n"
     "                 displacement per side, beside the measured 0.70/0.57 m and\n"
     "                 1.64/2.03 m (default PSD x 2, coarse; --psd-scale 1 for full)\n"
+    "  all            every validation above, then a Markdown report (--report DIR,\n"
+    "                 default validation/: report.md with each figure beside its\n"
+    "                 target and tolerance, charts); hours at the defaults, --quick\n"
+    "                 for the reduced suite (berm-relax 3 m, the reduced tilt rig,\n"
+    "                 back-analysis on 10 m: well under an hour)\n"
     "\n"
     "Options:\n"
     "  --config FILE  truck extension file (default: the package's config/truck.yaml)\n"
@@ -82,6 +91,8 @@ const char* kUsage =
     "  --iterations N berm-relax, tilt-box: PGS sweeps per step, at most (default 50)\n"
     "  --rig-inside M tilt-box: inside width of the compartments (default 0.72)\n"
     "  --rig-height M tilt-box: height of each compartment (default 0.2)\n"
+    "  --report DIR   all: the report folder (default validation)\n"
+    "  --quick        all: the reduced suite\n"
     "  (--h defaults: 0.001 s for the truck, 0.005 s berm-relax, 0.002 s tilt-box)\n"
     "  -h, --help     this text\n";
 
@@ -107,8 +118,42 @@ struct Options {
   double tilt_rate_deg_s = 2.0, start_deg = 0.0;
   int iterations = 0;  // 0: the validation's default
   double rig_inside = 0.72, rig_height = 0.2;
+  bool all = false, quick = false;
+  std::string report_dir = "validation";
   double hOr(double dflt) const { return h > 0.0 ? h : dflt; }
 };
+
+// The JSON of the validation being run: out() appends, emit() prints it on
+// stdout (one line) and keeps it for the `validate all` report.
+std::string g_json;
+std::vector<std::string> g_emitted;
+
+void out(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+void out(const char* fmt, ...) {
+  char buf[4096];
+  va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  if (n < static_cast<int>(sizeof buf)) {
+    g_json += buf;
+    return;
+  }
+  std::string big(static_cast<std::size_t>(n) + 1, '\0');
+  va_start(ap, fmt);
+  std::vsnprintf(&big[0], big.size(), fmt, ap);
+  va_end(ap);
+  big.pop_back();
+  g_json += big;
+}
+
+void emit() {
+  std::fputs(g_json.c_str(), stdout);
+  std::fflush(stdout);
+  while (!g_json.empty() && g_json.back() == '\n') g_json.pop_back();
+  g_emitted.push_back(g_json);
+  g_json.clear();
+}
 
 bool printTruckStatic(const Options& o) {
   std::fprintf(stderr, "berm_sim: truck-static: settling the empty and the loaded truck (6 s + 2 s averaging each)\n");
@@ -118,22 +163,22 @@ bool printTruckStatic(const Options& o) {
   so.threads = o.threads;
   const std::vector<AxleLoads> loads = runTruckStatic(so);
   bool pass = true;
-  std::printf("{\"validation\": \"truck-static\", \"states\": {");
+  out("{\"validation\": \"truck-static\", \"states\": {");
   for (std::size_t i = 0; i < loads.size(); ++i) {
     const AxleLoads& a = loads[i];
     const double table_pct = 100.0 * a.table_front_kN / (a.table_front_kN + a.table_rear_kN);
     const double ef = a.front_kN / a.table_front_kN - 1.0, er = a.rear_kN / a.table_rear_kN - 1.0;
     const bool ok = std::abs(ef) <= 0.05 && std::abs(er) <= 0.05 && std::abs(a.front_pct - table_pct) <= 2.0;
     pass = pass && ok;
-    std::printf(
+    out(
         "%s\"%s\": {\"front_kN\": %.1f, \"rear_kN\": %.1f, \"total_kN\": %.1f, \"front_pct\": %.2f, "
         "\"weight_kN\": %.1f, \"table5_front_kN\": %.0f, \"table5_rear_kN\": %.0f, \"table5_front_pct\": %.2f, "
         "\"front_error_pct\": %.2f, \"rear_error_pct\": %.2f, \"max_speed_m_s\": %.2g, \"pass\": %s}",
         i ? ", " : "", a.state.c_str(), a.front_kN, a.rear_kN, a.total_kN, a.front_pct, a.weight_kN,
         a.table_front_kN, a.table_rear_kN, table_pct, 100 * ef, 100 * er, a.max_speed_m_s, ok ? "true" : "false");
   }
-  std::printf("}, \"h_s\": %g, \"pass\": %s}\n", o.hOr(1e-3), pass ? "true" : "false");
-  std::fflush(stdout);
+  out("}, \"h_s\": %g, \"pass\": %s}\n", o.hOr(1e-3), pass ? "true" : "false");
+  emit();
   return pass;
 }
 
@@ -146,13 +191,13 @@ bool printSuspensionDrop(const Options& o) {
   const BounceResult r = runBounceTest(bo);
   const double ratio = r.f_measured_hz / r.f_heave_2dof_hz;
   const bool pass = std::abs(ratio - 1.0) <= 0.10;
-  std::printf(
+  out(
       "{\"validation\": \"suspension-drop\", \"state\": \"%s\", \"drop_m\": %.2f, \"sprung_mass_t\": %.1f, "
       "\"k_total_N_m\": %.4g, \"f_heave_1dof_hz\": %.4f, \"f_heave_2dof_hz\": %.4f, \"f_measured_hz\": %.4f, "
       "\"ratio\": %.4f, \"damping_ratio_measured\": %.3f, \"max_drop_m\": %.3f, \"h_s\": %g, \"pass\": %s}\n",
       r.state.c_str(), bo.drop_height, r.sprung_mass_kg / 1e3, r.k_total, r.f_heave_1dof_hz, r.f_heave_2dof_hz,
       r.f_measured_hz, ratio, r.damping_ratio_measured, r.max_drop_m, o.hOr(1e-3), pass ? "true" : "false");
-  std::fflush(stdout);
+  emit();
   return pass;
 }
 
@@ -168,7 +213,7 @@ bool printStraightLine(const Options& o) {
   const bool pass = r.distance_m >= so.distance_m && r.max_heading_change_deg <= 0.5 && !grows &&
                     std::max(r.joint_pos_first_m, r.joint_pos_last_m) < 1e-3 &&
                     std::max(r.joint_ang_first_rad, r.joint_ang_last_rad) < 1e-3;
-  std::printf(
+  out(
       "{\"validation\": \"straight-line\", \"state\": \"%s\", \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
       "\"distance_m\": %.2f, \"duration_s\": %.3f, \"max_heading_change_deg\": %.4f, \"max_lateral_drift_m\": %.4f, "
       "\"joint_error_first_m\": %.3g, \"joint_error_last_m\": %.3g, \"joint_angle_first_rad\": %.3g, "
@@ -176,7 +221,7 @@ bool printStraightLine(const Options& o) {
       r.state.c_str(), 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.distance_m, r.duration_s,
       r.max_heading_change_deg, r.max_lateral_drift_m, r.joint_pos_first_m, r.joint_pos_last_m,
       r.joint_ang_first_rad, r.joint_ang_last_rad, o.hOr(1e-3), pass ? "true" : "false");
-  std::fflush(stdout);
+  emit();
   return pass;
 }
 
@@ -190,21 +235,21 @@ bool printCoastDown(const Options& o) {
   co.duration_s = o.duration_s;
   const CoastDownResult r = runCoastDown(co);
   const bool pass = r.r2 > 0.98 && r.rolling_resistance_pct >= 0.3 && r.rolling_resistance_pct <= 1.0;
-  std::printf(
+  out(
       "{\"validation\": \"coast-down\", \"state\": \"%s\", \"release_speed_kmh\": %.2f, \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
       "\"duration_s\": %g, \"deceleration_m_s2\": %.5f, \"rolling_resistance_pct\": %.3f, \"r2\": %.5f, "
       "\"distance_m\": %.1f, \"max_heading_change_deg\": %.3f, \"h_s\": %g, \"pass\": %s",
       r.state.c_str(), 3.6 * r.release_speed_m_s, 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.duration_s, r.deceleration_m_s2,
       r.rolling_resistance_pct, r.r2, r.distance_m, r.max_heading_change_deg, o.hOr(1e-3), pass ? "true" : "false");
   if (o.samples) {
-    std::printf(", \"t_s\": [");
-    for (std::size_t i = 0; i < r.t.size(); ++i) std::printf("%s%.2f", i ? ", " : "", r.t[i]);
-    std::printf("], \"speed_m_s\": [");
-    for (std::size_t i = 0; i < r.v.size(); ++i) std::printf("%s%.5f", i ? ", " : "", r.v[i]);
-    std::printf("]");
+    out(", \"t_s\": [");
+    for (std::size_t i = 0; i < r.t.size(); ++i) out("%s%.2f", i ? ", " : "", r.t[i]);
+    out("], \"speed_m_s\": [");
+    for (std::size_t i = 0; i < r.v.size(); ++i) out("%s%.5f", i ? ", " : "", r.v[i]);
+    out("]");
   }
-  std::printf("}\n");
-  std::fflush(stdout);
+  out("}\n");
+  emit();
   return pass;
 }
 
@@ -248,7 +293,7 @@ bool printBermRelax(const Options& o) {
   }
   const bool pass = b.batter_deg_left >= 35.0 && b.batter_deg_left <= 39.0 && b.batter_deg_right >= 35.0 &&
                     b.batter_deg_right <= 39.0;
-  std::printf(
+  out(
       "{\"validation\": \"berm-relax\", \"geometry\": \"%s\", \"height_m\": %g, \"top_width_m\": %g, "
       "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
       "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
@@ -260,7 +305,7 @@ bool printBermRelax(const Options& o) {
       b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
       b.batter_deg_right, b.fill_s, b.relax_s, b.final_max_speed_m_s, settings.h, o.threads, b.wall_s,
       pass ? "true" : "false");
-  std::fflush(stdout);
+  emit();
   return pass;
 }
 
@@ -287,9 +332,10 @@ bool printBackAnalysis(const Options& o) {
     std::fprintf(stderr, "berm_sim: back-analysis: t %.2f s, speed %.2f km/h, wheel x %.2f m\n", t, 3.6 * v, x);
   };
   const ScenarioResult r = runScenario(s);
+  if (o.all) writeScenarioOutputs(o.report_dir + "/back_analysis", r);
   SideFigures l, rt;
   sideFigures(r, l, rt);
-  std::printf(
+  out(
       "{\"validation\": \"back-analysis\", \"climb_m_left\": %.3f, \"climb_m_right\": %.3f, \"disp_m_left\": %.3f, "
       "\"disp_m_right\": %.3f, \"resolution\": \"%s\", \"psd_scale\": %g, \"particles\": %zu, \"length_m\": %g, "
       "\"measured\": {\"climb_m_left\": 0.70, \"climb_m_right\": 0.57, \"disp_m_left\": 1.64, \"disp_m_right\": 2.03}, "
@@ -297,7 +343,7 @@ bool printBackAnalysis(const Options& o) {
       "\"first_contact_t_s\": %.3f, \"h_s\": %g, \"wall_s\": %.1f}\n",
       l.climb_m, rt.climb_m, l.disp_m, rt.disp_m, s.resolution.c_str(), s.psd_scale, r.particles, s.berm.length,
       r.stopped ? "true" : "false", r.end_reason.c_str(), r.first_contact_t, s.h, r.wall_s);
-  std::fflush(stdout);
+  emit();
   return true;  // compared by eye with the measured figures: no pass band is published
 }
 
@@ -328,7 +374,7 @@ bool printTiltBox(const Options& o) {
   const TiltBoxResult r = runTiltBox(spec);
   const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
   const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
-  std::printf(
+  out(
       "{\"validation\": \"tilt-box\", \"tilt_deg\": %.2f, \"onset_deg\": %.2f, \"slid\": %s, \"mu_s\": %g, "
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
       "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
@@ -340,10 +386,64 @@ bool printTiltBox(const Options& o) {
       r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, spec.psd.name.c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
       spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
       calibrated ? (in_band ? "true" : "false") : "null");
-  std::fflush(stdout);
+  emit();
   // Other friction pairs are a parameter study, not a check: only a rig that
   // never slid fails them.
   return calibrated ? in_band : r.slid;
+}
+
+/// `validate all`: every validation, then the Markdown report.
+int validateAll(Options o) {
+  makeDirectories(o.report_dir);
+  o.samples = true;
+  std::string settings;
+  if (o.quick) {
+    settings = "Quick suite (--quick): the truck validations as in the full suite; berm-relax on a 3 m Tri H = 2 m "
+               "segment at the full PSD; the tilt box on the reduced rig of the CI test (0.36 m, 0.1 m compartments, "
+               "25-35 mm rock, 4 deg/s: a trend check, the 39-43 deg band applies to the full rig); the back analysis "
+               "on a 10 m berm at the coarse resolution.";
+  } else {
+    settings = "Full suite: every validation at its default settings.";
+  }
+  char threads[64];
+  std::snprintf(threads, sizeof threads, " %d solver thread(s).", o.threads);
+  settings += threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  bool pass = true;
+  pass = printTruckStatic(o) && pass;
+  pass = printCoastDown(o) && pass;
+  pass = printSuspensionDrop(o) && pass;
+  pass = printStraightLine(o) && pass;
+  {
+    Options b = o;
+    if (o.quick && !o.length_set) b.length_m = 3.0;
+    pass = printBermRelax(b) && pass;
+  }
+  {
+    Options t = o;
+    if (o.quick) {
+      t.psd_file = packageFile("config/psd/narrow_25_35mm.yaml", "the narrow test PSD");
+      t.psd_scale = 1.0;
+      t.rig_inside = 0.36;
+      t.rig_height = 0.1;
+      t.tilt_rate_deg_s = 4.0;
+    }
+    pass = printTiltBox(t) && pass;
+  }
+  {
+    Options b = o;
+    if (o.quick && !o.length_set) {
+      b.length_m = 10.0;
+      b.length_set = true;
+    }
+    printBackAnalysis(b);
+  }
+  char took[64];
+  std::snprintf(took, sizeof took, " Took %.0f s of wall time.",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  const bool report_pass = writeValidationReport(o.report_dir, g_emitted, settings + took);
+  std::fprintf(stderr, "berm_sim: validate all: report %s/report.md\n", o.report_dir.c_str());
+  return pass && report_pass ? 0 : 1;
 }
 
 int validate(int argc, char** argv) {
@@ -417,19 +517,26 @@ int validate(int argc, char** argv) {
     } else if (a == "--rig-height") {
       o.rig_height = parseNumber(a, value());
       if (!(o.rig_height >= 0.02 && o.rig_height <= 2)) usageError("--rig-height must be in [0.02, 2] m");
+    } else if (a == "--report") {
+      o.report_dir = value();
+    } else if (a == "--quick") {
+      o.quick = true;
     } else if (a == "--start-deg") {
       o.start_deg = parseNumber(a, value());
       if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");
     } else if (!a.empty() && a[0] == '-') {
       usageError("unknown option '" + a + "'");
+    } else if (a == "all") {
+      o.all = true;
     } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line" ||
                a == "berm-relax" || a == "tilt-box" || a == "back-analysis") {
       o.names.push_back(a);
     } else {
       usageError("unknown validation '" + a +
-                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis)");
+                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis, all)");
     }
   }
+  if (o.all) return validateAll(o);
   if (o.names.empty()) o.names = {"truck-static", "coast-down", "suspension-drop", "straight-line"};
   bool pass = true;
   for (const std::string& n : o.names) {

@@ -1,6 +1,7 @@
 // `berm_sim run`: one truck-berm run (scenario.h). See README.md, "Command line".
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -91,7 +92,7 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else if (n == "threads") o.threads = number();
   else if (n == "out") o.out = v;
   else if (n == "json") o.json = v == "true" || v == "1";
-  else usageError("unknown option '" + name + "'");
+  else usageError("unknown option '--" + name + "'");
 }
 
 void check(const RunOptions& o) {
@@ -175,10 +176,17 @@ int runCommand(int argc, char** argv) {
   std::fprintf(stderr, "berm_sim: run %s, %s H = %g m, %g km/h, resolution %s, %d thread(s)\n", o.scenario.c_str(),
                type.c_str(), o.height, o.speed, o.resolution.c_str(), s.threads);
   double next = 0.0;
+  std::chrono::steady_clock::time_point released;
   s.progress = [&](double t, double v, double x) {
     if (t + 1e-9 < next) return;
+    if (t == 0.0) released = std::chrono::steady_clock::now();
     next += 0.5;
-    std::fprintf(stderr, "berm_sim: t %5.2f s, speed %5.2f km/h, front-most wheel x %6.2f m\n", t, 3.6 * v, x);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - released).count();
+    char eta[64] = "";
+    // An upper bound: the run ends at the time limit at the latest.
+    if (t > 0.0) std::snprintf(eta, sizeof eta, ", ETA at most %.0f s", (s.max_time_s - t) * wall / t);
+    std::fprintf(stderr, "berm_sim: t %5.2f / %g s simulated, speed %5.2f km/h, front-most wheel x %6.2f m, %.0f s wall%s\n",
+                 t, s.max_time_s, 3.6 * v, x, wall, eta);
   };
   const ScenarioResult r = runScenario(s);
   writeScenarioOutputs(out, r);

@@ -146,7 +146,7 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
   else if (n == "progress-interval") {
     o.progress_interval = cli::parseNumber(opt, v, kSweepUsage);
     if (!(o.progress_interval >= 1.0)) usageError("--progress-interval must be at least 1 s");
-  } else usageError("unknown option '" + name + "'");
+  } else usageError("unknown option '--" + name + "'");
 }
 
 std::string duration(double s) {
@@ -171,7 +171,7 @@ void printStatus(const SweepStatus& st) {
     for (std::size_t i = 0; i < st.running.size(); ++i) line += (i ? "; " : " ") + st.running[i];
   }
   line += " | elapsed " + duration(st.elapsed_s);
-  if (st.eta_s >= 0.0) line += ", ETA at most " + duration(st.eta_s);
+  if (st.eta_s >= 0.0) line += ", ETA ~" + duration(st.eta_s);
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 

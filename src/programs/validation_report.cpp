@@ -1,0 +1,181 @@
+// The Markdown report of `berm_sim validate all`: each figure beside its
+// published target and tolerance (model.md sections 3 and 4), plus charts.
+#include "validation_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "berm_sim/assets/output_files.h"
+#include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/package_files.h"
+
+namespace berm_sim {
+
+namespace {
+
+std::string num(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+struct Table {
+  std::ostringstream md;
+  int passed = 0, failed = 0;
+  void row(const std::string& validation, const std::string& figure, const std::string& value,
+           const std::string& target, const std::string& tolerance, int pass /* 1, 0, -1: no check */) {
+    if (pass == 1) ++passed;
+    if (pass == 0) ++failed;
+    md << "| " << validation << " | " << figure << " | " << value << " | " << target << " | " << tolerance << " | "
+       << (pass == 1 ? "pass" : pass == 0 ? "**FAIL**" : "-") << " |\n";
+  }
+};
+
+double d(const YamlNode& y, const char* key) { return y.has(key) ? y.getDouble(key) : NAN; }
+
+void truckStatic(Table& t, const YamlNode& y) {
+  const YamlNode states = y.child("states");
+  for (const std::string& st : states.keys()) {
+    const YamlNode s = states.child(st);
+    const std::string v = "truck-static (" + st + ")";
+    const double ef = d(s, "front_error_pct"), er = d(s, "rear_error_pct");
+    t.row(v, "front axle load [kN]", num(d(s, "front_kN"), 4), num(d(s, "table5_front_kN"), 4) + " (Table 5)", "5 %",
+          std::abs(ef) <= 5.0);
+    t.row(v, "rear axle load [kN]", num(d(s, "rear_kN"), 4), num(d(s, "table5_rear_kN"), 4) + " (Table 5)", "5 %",
+          std::abs(er) <= 5.0);
+    const double fp = d(s, "front_pct"), tp = d(s, "table5_front_pct");
+    t.row(v, "front share [%]", num(fp, 4), num(tp, 4) + " (Table 5)", "2 points", std::abs(fp - tp) <= 2.0);
+  }
+}
+
+void coastDown(Table& t, const YamlNode& y) {
+  const double rr = d(y, "rolling_resistance_pct"), r2 = d(y, "r2");
+  t.row("coast-down", "rolling resistance [% of weight]", num(rr), "0.3-1.0 (haul-truck practice)", "band",
+        rr >= 0.3 && rr <= 1.0);
+  t.row("coast-down", "linearity of the decay R^2", num(r2, 5), "> 0.98", "-", r2 > 0.98);
+}
+
+void suspensionDrop(Table& t, const YamlNode& y) {
+  const double f = d(y, "f_measured_hz"), ref = d(y, "f_heave_2dof_hz");
+  t.row("suspension-drop", "bounce frequency [Hz]", num(f), num(ref) + " (heave-pitch model)", "10 %",
+        std::abs(f / ref - 1.0) <= 0.10);
+  t.row("suspension-drop", "damping ratio", num(d(y, "damping_ratio_measured")), "-", "-", -1);
+}
+
+void straightLine(Table& t, const YamlNode& y) {
+  const double hd = d(y, "max_heading_change_deg");
+  t.row("straight-line", "heading change over 100 m [deg]", num(hd), "0", "0.5 deg", hd <= 0.5);
+  const double je = std::max(d(y, "joint_error_first_m"), d(y, "joint_error_last_m"));
+  const double ja = std::max(d(y, "joint_angle_first_rad"), d(y, "joint_angle_last_rad"));
+  t.row("straight-line", "joint position error [m]", num(je), "0", "1e-3 m, not growing", y.getBool("pass") || je < 1e-3);
+  t.row("straight-line", "joint angle error [rad]", num(ja), "0", "1e-3 rad, not growing", y.getBool("pass") || ja < 1e-3);
+}
+
+void bermRelax(Table& t, const YamlNode& y) {
+  const std::string v = "berm-relax (" + y.getString("geometry") + " H " + num(d(y, "height_m")) + " m, " +
+                        num(d(y, "length_m")) + " m, PSD x " + num(d(y, "psd_scale")) + ", " +
+                        num(d(y, "particles"), 7) + " particles)";
+  for (const char* side : {"left", "right"}) {
+    const double a = d(y, side[0] == 'l' ? "batter_deg_left" : "batter_deg_right");
+    t.row(v, std::string("relaxed batter angle, ") + side + " [deg]", num(a, 4), "~37 (the study)", "35-39",
+          a >= 35.0 && a <= 39.0);
+  }
+  t.row(v, "packing fraction", num(d(y, "packing_fraction")), "~0.6 (model.md section 5)", "-", -1);
+}
+
+void tiltBox(Table& t, const YamlNode& y) {
+  const std::string v = "tilt-box (mu_s " + num(d(y, "mu_s")) + ", mu_r " + num(d(y, "mu_r")) + ", rig " +
+                        num(d(y, "rig_inside_m")) + " m, " + num(d(y, "particles"), 7) + " particles)";
+  const double a = d(y, "tilt_deg");
+  const bool calibrated = d(y, "mu_s") == 0.5 && d(y, "mu_r") == 0.2 && d(y, "rig_inside_m") == 0.72;
+  t.row(v, "tilt angle at slide [deg]", num(a, 4), "39-43 (measured)", "band",
+        calibrated ? (a >= 39.0 && a <= 43.0) : -1);
+}
+
+void backAnalysis(Table& t, const YamlNode& y) {
+  const std::string v = "back-analysis (" + y.getString("resolution") + ", " + num(d(y, "particles"), 7) +
+                        " particles, " + num(d(y, "length_m")) + " m)";
+  const YamlNode m = y.child("measured");
+  const YamlNode sm = y.child("study_model");
+  struct F {
+    const char* key;
+    const char* name;
+    const char* model;
+  };
+  for (const F f : {F{"climb_m_left", "wheel climb, left [m]", "climb_m"}, F{"climb_m_right", "wheel climb, right [m]", "climb_m"},
+                    F{"disp_m_left", "wheel displacement, left [m]", "disp_m"},
+                    F{"disp_m_right", "wheel displacement, right [m]", "disp_m"}}) {
+    const double val = d(y, f.key), meas = d(m, f.key);
+    char target[96];
+    std::snprintf(target, sizeof target, "%s measured (study model %s)", num(meas).c_str(), num(d(sm, f.model)).c_str());
+    t.row(v, f.name, num(val) + " (" + num(100.0 * (val / meas - 1.0), 2) + " %)", target, "none published", -1);
+  }
+}
+
+void writeCoastDownCsv(const std::string& dir, const YamlNode& y) {
+  if (!y.has("t_s") || !y.has("speed_m_s")) return;
+  const std::vector<double> t = y.child("t_s").asDoubles(), v = y.child("speed_m_s").asDoubles();
+  std::ostringstream o;
+  o << "t_s,speed_m_s\n";
+  for (std::size_t i = 0; i < t.size() && i < v.size(); ++i) o << t[i] << "," << v[i] << "\n";
+  writeFileAtomically(dir + "/coast_down.csv", o.str());
+}
+
+}  // namespace
+
+bool writeValidationReport(const std::string& dir, const std::vector<std::string>& json_lines,
+                           const std::string& settings) {
+  makeDirectories(dir);
+  Table t;
+  std::vector<std::string> raw;
+  for (const std::string& line : json_lines) {
+    const YamlNode y = YamlNode::parse(line, "validation output");
+    const std::string name = y.getString("validation");
+    raw.push_back(line);
+    if (name == "truck-static") truckStatic(t, y);
+    else if (name == "coast-down") {
+      coastDown(t, y);
+      writeCoastDownCsv(dir, y);
+    } else if (name == "suspension-drop") suspensionDrop(t, y);
+    else if (name == "straight-line") straightLine(t, y);
+    else if (name == "berm-relax") bermRelax(t, y);
+    else if (name == "tilt-box") tiltBox(t, y);
+    else if (name == "back-analysis") backAnalysis(t, y);
+  }
+
+  // Charts from the CSVs next to the report (python3-matplotlib).
+  std::string charts;
+  try {
+    const std::string script = packageFile("scripts/validation_charts", "the validation chart script");
+    const std::string cmd = "PATH=/usr/bin:$PATH python3 '" + script + "' '" + dir + "'";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "berm_sim: validation charts failed: %s\n", cmd.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "berm_sim: no validation charts: %s\n", e.what());
+  }
+  for (const char* c : {"coast_down", "back_analysis"}) {
+    if (fileExists(dir + "/" + c + ".png")) charts += std::string("![") + c + "](" + c + ".png)\n\n";
+  }
+
+  std::ostringstream md;
+  md << "# berm_sim validation report\n\n"
+     << "Written by `berm_sim validate all`. " << settings << "\n\n"
+     << "Each figure beside its target (model.md sections 3 and 4) and tolerance. \"-\" in the last column: a "
+        "figure without a published tolerance, shown for comparison, or a run that is not the calibration "
+        "itself (a reduced rig, another friction pair).\n\n"
+     << "**" << t.passed << " checks passed, " << t.failed << " failed.**\n\n"
+     << "| validation | figure | value | target | tolerance | result |\n|---|---|---|---|---|---|\n"
+     << t.md.str() << "\n";
+  if (!charts.empty()) md << "## Charts\n\n" << charts;
+  md << "## Raw results\n\nOne JSON object per validation, as `berm_sim validate` prints them.\n\n```json\n";
+  for (const std::string& r : raw) md << r << "\n";
+  md << "```\n";
+  writeFileAtomically(dir + "/report.md", md.str());
+  return t.failed == 0;
+}
+
+}  // namespace berm_sim
