@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -194,10 +195,30 @@ std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& fi
   return st.particles.size();
 }
 
-ScenarioResult runScenario(const ScenarioSpec& spec) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  validate(spec);
+struct ScenarioRun::Impl {
+  ScenarioSpec spec;
+  std::chrono::steady_clock::time_point wall0;
   ScenarioResult res;
+  std::unique_ptr<World> world;
+  std::unique_ptr<Truck> truck;
+  BermGeometry geometry;
+  std::vector<std::uint32_t> tyres;
+  std::vector<bool> touched_since;  // a berm contact since the last sample
+  std::vector<bool> touching;       // a berm contact in the last step
+  Vec3 start = Vec3::Zero();
+  double t0 = 0.0, next_out = 0.0, slow_since = -1.0, clear_x = 0.0;
+  bool ended = false;
+  /// Records an output sample when one is due.
+  void sample();
+};
+
+ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl>()) {
+  Impl& I = *d_;
+  I.wall0 = std::chrono::steady_clock::now();
+  validate(spec_in);
+  I.spec = spec_in;
+  const ScenarioSpec& spec = I.spec;
+  ScenarioResult& res = I.res;
   res.scenario = spec.scenario;
   res.speed_kmh = spec.speed_kmh;
   res.angle_deg = std::isnan(spec.angle_deg) ? defaultAngle(spec.scenario) : spec.angle_deg;
@@ -225,10 +246,12 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   ws.tolerance = spec.tolerance;
   ws.threads = spec.threads;
   ws.solver = "hybrid";
-  World world(ws);
+  I.world = std::make_unique<World>(ws);
+  World& world = *I.world;
   const MaterialsConfig mc = loadMaterials(materialsFile(spec));
   const BermMaterials bm = setupBermMaterials(world.materials(), mc);
-  BermGeometry g = spec.berm;
+  BermGeometry& g = I.geometry;
+  g = spec.berm;
   if (!spec.berm_file.empty()) {
     BermState st = loadBermState(spec.berm_file);
     g.type = st.params.geometry;
@@ -265,7 +288,8 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   TruckOptions to = so.truck;
   to.tyre_material = world.materials().id("tyre");
   to.steel_material = world.materials().id("steel");
-  Truck truck = Truck::build(world, ts.model, ts.config, to);
+  I.truck = std::make_unique<Truck>(Truck::build(world, ts.model, ts.config, to));
+  Truck& truck = *I.truck;
   const double beta = res.angle_deg * kDeg;
   const Vec3 travel(std::sin(beta), std::cos(beta), 0.0);
   const bool reversing = spec.scenario == "S1" || spec.scenario == "back-analysis";
@@ -297,94 +321,138 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
       if (!body.shaft) body.v += lateral;
     }
   }
-
   // --- run ---
-  std::vector<std::uint32_t> tyres = truck.frontTyres();
+  std::vector<std::uint32_t>& tyres = I.tyres;
+  tyres = truck.frontTyres();
   tyres.insert(tyres.end(), truck.rearTyres().begin(), truck.rearTyres().end());
   res.wheels.resize(tyres.size());
   for (std::size_t k = 0; k < tyres.size(); ++k) {
     const auto it = std::find(truck.bodies().begin(), truck.bodies().end(), tyres[k]);
     res.wheels[k].name = truck.links()[static_cast<std::size_t>(it - truck.bodies().begin())];
   }
-  const Vec3 start = world.body(truck.chassis()).pose.pos;
-  std::vector<bool> touched_since(tyres.size(), false);
-  double next_out = 0.0, slow_since = -1.0;
-  const double t0 = world.time();
+  I.start = world.body(truck.chassis()).pose.pos;
+  I.touched_since.assign(tyres.size(), false);
+  I.touching.assign(tyres.size(), false);
+  I.t0 = world.time();
   res.end_reason = "time_limit";
-  const double clear_x = 0.5 * g.baseWidth();
-  while (true) {
-    const double t = world.time() - t0;
-    if (t >= next_out - 1e-12) {
-      double max_x = -1e300;
-      for (std::size_t k = 0; k < tyres.size(); ++k) {
-        const Body& b = world.body(tyres[k]);
-        WheelSample s;
-        s.t = t;
-        s.centre = b.pose.pos;
-        s.velocity = b.v;
-        s.berm_contact = touched_since[k];
-        touched_since[k] = false;
-        res.wheels[k].samples.push_back(s);
-        max_x = std::max(max_x, s.centre.x());
-      }
-      const Body& c = world.body(truck.chassis());
-      res.chassis.push_back({t, c.pose, c.v});
-      if (spec.progress) spec.progress(t, c.v.norm(), max_x);
-      next_out += spec.output_dt_s;
-    }
-    if (t >= spec.max_time_s - 1e-12) break;
-    world.step();
-    ++res.steps;
-    const std::uint32_t np = static_cast<std::uint32_t>(world.particles().size());
-    for (const BodyContact& bc : world.bodyContacts()) {
-      const bool a_p = bc.a < np, b_p = bc.b < np;
-      if (a_p == b_p) continue;
-      const std::uint32_t body = (a_p ? bc.b : bc.a) - np;
-      for (std::size_t k = 0; k < tyres.size(); ++k) {
-        if (tyres[k] != body) continue;
-        touched_since[k] = true;
-        if (res.first_contact_t < 0.0) res.first_contact_t = world.time() - t0;
-      }
-    }
-    res.max_penetration_m = std::max(res.max_penetration_m, world.stats().max_penetration);
-    // Arrested: the chassis no longer approaches (+x) faster than the stop
-    // speed, whether at rest or pushed back by the berm (the tyre and rock
-    // contacts are elastic: a slow truck bounces back and rolls away).
-    const double approach = world.body(truck.chassis()).v.x();
-    const double tn = world.time() - t0;
-    if (approach < spec.stop_speed_m_s) {
-      if (slow_since < 0.0) slow_since = tn;
-      if (tn - slow_since >= spec.stop_hold_s) {
-        res.stopped = true;
-        res.end_reason = "stopped";
-        break;
-      }
-    } else {
-      slow_since = -1.0;
-    }
-    double min_x = 1e300;
-    for (std::uint32_t tb : tyres) min_x = std::min(min_x, world.body(tb).pose.pos.x());
-    if (min_x > clear_x + 2.5) {
-      res.end_reason = "passed";
-      break;
+  I.clear_x = 0.5 * g.baseWidth();
+  I.sample();
+}
+
+ScenarioRun::~ScenarioRun() = default;
+
+void ScenarioRun::Impl::sample() {
+  const double t = world->time() - t0;
+  if (t < next_out - 1e-12) return;
+  double max_x = -1e300;
+  for (std::size_t k = 0; k < tyres.size(); ++k) {
+    const Body& b = world->body(tyres[k]);
+    WheelSample s;
+    s.t = t;
+    s.centre = b.pose.pos;
+    s.velocity = b.v;
+    s.berm_contact = touched_since[k];
+    touched_since[k] = false;
+    res.wheels[k].samples.push_back(s);
+    max_x = std::max(max_x, s.centre.x());
+  }
+  const Body& c = world->body(truck->chassis());
+  res.chassis.push_back({t, c.pose, c.v});
+  if (spec.progress) spec.progress(t, c.v.norm(), max_x);
+  next_out += spec.output_dt_s;
+}
+
+bool ScenarioRun::step() {
+  Impl& I = *d_;
+  if (I.ended) return false;
+  World& world = *I.world;
+  ScenarioResult& res = I.res;
+  const ScenarioSpec& spec = I.spec;
+  if (world.time() - I.t0 >= spec.max_time_s - 1e-12) {
+    I.ended = true;
+    return false;
+  }
+  world.step();
+  ++res.steps;
+  const std::uint32_t np = static_cast<std::uint32_t>(world.particles().size());
+  std::fill(I.touching.begin(), I.touching.end(), false);
+  for (const BodyContact& bc : world.bodyContacts()) {
+    const bool a_p = bc.a < np, b_p = bc.b < np;
+    if (a_p == b_p) continue;
+    const std::uint32_t body = (a_p ? bc.b : bc.a) - np;
+    for (std::size_t k = 0; k < I.tyres.size(); ++k) {
+      if (I.tyres[k] != body) continue;
+      I.touched_since[k] = true;
+      I.touching[k] = true;
+      if (res.first_contact_t < 0.0) res.first_contact_t = world.time() - I.t0;
     }
   }
+  res.max_penetration_m = std::max(res.max_penetration_m, world.stats().max_penetration);
+  // Arrested: the chassis no longer approaches (+x) faster than the stop
+  // speed, whether at rest or pushed back by the berm (the tyre and rock
+  // contacts are elastic: a slow truck bounces back and rolls away).
+  const double approach = world.body(I.truck->chassis()).v.x();
+  const double tn = world.time() - I.t0;
+  if (approach < spec.stop_speed_m_s) {
+    if (I.slow_since < 0.0) I.slow_since = tn;
+    if (tn - I.slow_since >= spec.stop_hold_s) {
+      res.stopped = true;
+      res.end_reason = "stopped";
+      I.ended = true;
+    }
+  } else {
+    I.slow_since = -1.0;
+  }
+  double min_x = 1e300;
+  for (std::uint32_t tb : I.tyres) min_x = std::min(min_x, world.body(tb).pose.pos.x());
+  if (!I.ended && min_x > I.clear_x + 2.5) {
+    res.end_reason = "passed";
+    I.ended = true;
+  }
+  if (!I.ended) I.sample();
+  return !I.ended;
+}
+
+bool ScenarioRun::ended() const { return d_->ended; }
+double ScenarioRun::time() const { return d_->world->time() - d_->t0; }
+const ScenarioSpec& ScenarioRun::spec() const { return d_->spec; }
+const World& ScenarioRun::world() const { return *d_->world; }
+World& ScenarioRun::world() { return *d_->world; }
+const Truck& ScenarioRun::truck() const { return *d_->truck; }
+Truck& ScenarioRun::truck() { return *d_->truck; }
+const std::vector<std::uint32_t>& ScenarioRun::tyres() const { return d_->tyres; }
+const std::vector<bool>& ScenarioRun::tyreContacts() const { return d_->touching; }
+const BermGeometry& ScenarioRun::geometry() const { return d_->geometry; }
+const ScenarioResult& ScenarioRun::partial() const { return d_->res; }
+
+ScenarioResult ScenarioRun::finish() {
+  Impl& I = *d_;
+  I.ended = true;
+  ScenarioResult res = I.res;
+  const World& world = *I.world;
   // Last sample at the end.
-  for (std::size_t k = 0; k < tyres.size(); ++k) {
+  for (std::size_t k = 0; k < I.tyres.size(); ++k) {
     WheelSample s;
-    s.t = world.time() - t0;
-    s.centre = world.body(tyres[k]).pose.pos;
-    s.velocity = world.body(tyres[k]).v;
-    s.berm_contact = touched_since[k];
+    s.t = world.time() - I.t0;
+    s.centre = world.body(I.tyres[k]).pose.pos;
+    s.velocity = world.body(I.tyres[k]).v;
+    s.berm_contact = I.touched_since[k];
     if (res.wheels[k].samples.back().t < s.t) res.wheels[k].samples.push_back(s);
   }
   res.criteria = evaluateCriteria(res.wheels, res.lines);
-  const Body& c = world.body(truck.chassis());
+  const Body& c = world.body(I.truck->chassis());
   res.final_pose = c.pose;
-  res.stop_time_s = world.time() - t0;
-  res.stopping_distance_m = Vec3(c.pose.pos - start).head<2>().norm();
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.stop_time_s = world.time() - I.t0;
+  res.stopping_distance_m = Vec3(c.pose.pos - I.start).head<2>().norm();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - I.wall0).count();
   return res;
+}
+
+ScenarioResult runScenario(const ScenarioSpec& spec) {
+  ScenarioRun run(spec);
+  while (run.step()) {
+  }
+  return run.finish();
 }
 
 std::string scenarioJson(const ScenarioResult& r) {

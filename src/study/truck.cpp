@@ -121,6 +121,19 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     t.bodies_[i] = world.addBody(b);
   }
   t.chassis_ = t.bodies_[0];
+  t.body_to_link_.resize(nl);
+  t.link_parent_.assign(nl, -1);
+  t.rel_to_parent_.resize(nl);
+  t.link_is_shaft_.assign(nl, 0);
+  for (std::size_t i = 0; i < nl; ++i) {
+    t.body_to_link_[i] = com_pose[i].inverse() * link_pose[i];
+    t.link_is_shaft_[i] = static_cast<char>(is_shaft[i]);
+    const UrdfLink& l = model.links[i];
+    if (l.parent_joint.empty()) continue;
+    const int parent = static_cast<int>(model.linkIndex(model.joint(l.parent_joint).parent));
+    t.link_parent_[i] = parent;
+    t.rel_to_parent_[i] = link_pose[static_cast<std::size_t>(parent)].inverse() * link_pose[i];
+  }
 
   // Shapes.
   std::map<std::string, std::shared_ptr<const TriMesh>> meshes;
@@ -435,6 +448,24 @@ int Truck::constraintCount(TruckConstraintRole role) const {
     if (!spring_row) ++n;
   }
   return n;
+}
+
+void Truck::setBrakeTorque(World& w, double total) {
+  if (!(total >= 0.0) || !std::isfinite(total)) throw std::invalid_argument("Truck::setBrakeTorque: needs a finite torque >= 0");
+  for (const Wheel& wh : wheels_) {
+    Joint& j = w.joint(wh.joint);
+    j.motor.enabled = total > 0.0;
+    j.motor.target_speed = 0.0;
+    j.motor.max_force = total / 6.0;
+  }
+  brake_torque_ = total;
+}
+
+Pose Truck::linkPose(const World& w, std::size_t i) const {
+  if (i >= links_.size()) throw std::out_of_range("Truck::linkPose: no link " + std::to_string(i));
+  if (link_is_shaft_[i] && link_parent_[i] >= 0)
+    return linkPose(w, static_cast<std::size_t>(link_parent_[i])) * rel_to_parent_[i];
+  return w.body(bodies_[i]).pose * body_to_link_[i];
 }
 
 double Truck::forwardSpeed(const World& w) const {

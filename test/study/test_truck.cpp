@@ -41,6 +41,29 @@ TEST(Truck, CountsBodiesConstraintsAndDof) {
   EXPECT_NEAR(t.totalMass(), 629260.0, 1.0);  // Table 2: 269.26 t + 360 t
 }
 
+// Link frames (tf in the ROS node): at the zero configuration each link's
+// frame relative to the root is the product of the URDF joint origins along
+// its chain, whether its body sits at a shifted centre of mass (the loaded
+// dump body) or is a 1-DoF shaft.
+TEST(Truck, LinkFramesFollowTheUrdfChain) {
+  TruckScene sc = loadedScene();
+  const RobotModel& m = sc.model;
+  std::vector<Pose> fk(m.links.size());
+  for (std::size_t i = 1; i < m.links.size(); ++i) {
+    const UrdfJoint& j = m.joints[i - 1];
+    fk[static_cast<std::size_t>(m.linkIndex(j.child))] = fk[static_cast<std::size_t>(m.linkIndex(j.parent))] * j.origin;
+  }
+  const Pose root = sc.truck.linkPose(*sc.world, 0);
+  ASSERT_EQ(sc.truck.links().size(), m.links.size());
+  for (std::size_t i = 0; i < m.links.size(); ++i) {
+    SCOPED_TRACE(m.links[i].name);
+    const Pose rel = root.inverse() * sc.truck.linkPose(*sc.world, i);
+    EXPECT_LT((rel.pos - fk[i].pos).norm(), 1e-9);
+    EXPECT_LT(rel.rot.angularDistance(fk[i].rot), 1e-9);
+  }
+  EXPECT_THROW(sc.truck.linkPose(*sc.world, m.links.size()), std::out_of_range);
+}
+
 // Static equilibrium (the same run as `berm_sim validate truck-static`):
 // axle loads within 5 % of Table 5, front share within 2 percentage points,
 // ground forces balancing the weight.

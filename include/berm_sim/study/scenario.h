@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -136,6 +137,52 @@ ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& b
 /// berm_file set to it starts from exactly these particles. Returns the
 /// particle count. Throws like runScenario.
 std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file);
+
+class World;
+class Truck;
+
+/// One scenario run, stepped by the caller (the ROS node, the renderer);
+/// runScenario() is `ScenarioRun r(spec); while (r.step()) {} r.finish()`.
+/// The constructor does steps 1-4 above (presettle, berm, placement,
+/// velocities) and records the first output sample.
+class ScenarioRun {
+ public:
+  /// Throws like runScenario.
+  explicit ScenarioRun(const ScenarioSpec& spec);
+  ~ScenarioRun();
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun& operator=(const ScenarioRun&) = delete;
+
+  /// Advances one time step and checks the end conditions; false once the
+  /// run has ended (stopped, passed or the time limit), with no step taken
+  /// after that. Throws NumericalBlowUp.
+  bool step();
+  bool ended() const;
+  /// Simulated time since the release [s].
+  double time() const;
+  /// The result (criteria, final pose, wall time) of the run so far; the
+  /// run counts as ended afterwards.
+  ScenarioResult finish();
+  /// The result being recorded: lines, wheel tracks and chassis samples so
+  /// far (criteria are filled in by finish()).
+  const ScenarioResult& partial() const;
+
+  const ScenarioSpec& spec() const;
+  const World& world() const;
+  World& world();
+  const Truck& truck() const;
+  Truck& truck();
+  /// Tyre bodies, in the order of the result's wheels (front, then rear).
+  const std::vector<std::uint32_t>& tyres() const;
+  /// Per tyre: in contact with a particle in the last step.
+  const std::vector<bool>& tyreContacts() const;
+  /// The berm's geometry (from the berm file when one was loaded).
+  const BermGeometry& geometry() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> d_;
+};
 
 /// Runs one scenario. Throws std::invalid_argument for a bad spec,
 /// AssetError for bad files, NumericalBlowUp on a blow-up.

@@ -90,6 +90,12 @@ class Truck {
   /// The URDF joint names (and loop joints, couplings) by world joint index.
   const std::vector<std::pair<std::string, std::uint32_t>>& jointNames() const { return joint_names_; }
 
+  /// The frame of URDF link `i` (index into links()) in the world: the body
+  /// pose moved from the centre of mass back to the link origin; a shaft
+  /// link (a 1-DoF shaft body) keeps its zero-configuration pose relative to
+  /// its parent link.
+  Pose linkPose(const World& w, std::size_t i) const;
+
   /// Forward speed of the chassis centre of mass along its x axis [m/s].
   double forwardSpeed(const World& w) const;
   /// Sets every body to the forward speed `speed` along the chassis x axis
@@ -105,6 +111,9 @@ class Truck {
   double driveTorque() const { return drive_torque_; }
   /// Total brake torque over the six wheels [N m] (0: free rolling).
   double brakeTorque() const { return brake_torque_; }
+  /// Sets the total brake torque (>= 0) over the six wheels from the next
+  /// step on: each wheel hinge's motor holds zero speed up to a sixth of it.
+  void setBrakeTorque(World& w, double total);
   bool gearEngaged() const { return gear_engaged_; }
 
  private:
@@ -119,6 +128,10 @@ class Truck {
   };
   std::vector<Wheel> wheels_;
   std::vector<int> shaft_links_;
+  std::vector<Pose> body_to_link_;    // per link: the link frame in its body's frame
+  std::vector<int> link_parent_;      // per link: the parent link (-1 for the root)
+  std::vector<Pose> rel_to_parent_;   // per link: the link frame in its parent's, zero configuration
+  std::vector<char> link_is_shaft_;
   std::uint32_t chassis_ = 0;
   int engine_shaft_ = -1;  // body of the shaft the drive torque acts on
   double drive_torque_ = 0.0, brake_torque_ = 0.0;
