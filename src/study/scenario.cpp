@@ -201,6 +201,7 @@ struct ScenarioRun::Impl {
   ScenarioResult res;
   std::unique_ptr<World> world;
   std::unique_ptr<Truck> truck;
+  RobotModel model;
   BermGeometry geometry;
   std::vector<std::uint32_t> tyres;
   std::vector<bool> touched_since;  // a berm contact since the last sample
@@ -290,6 +291,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   to.steel_material = world.materials().id("steel");
   I.truck = std::make_unique<Truck>(Truck::build(world, ts.model, ts.config, to));
   Truck& truck = *I.truck;
+  I.model = ts.model;
   const double beta = res.angle_deg * kDeg;
   const Vec3 travel(std::sin(beta), std::cos(beta), 0.0);
   const bool reversing = spec.scenario == "S1" || spec.scenario == "back-analysis";
@@ -420,6 +422,7 @@ const World& ScenarioRun::world() const { return *d_->world; }
 World& ScenarioRun::world() { return *d_->world; }
 const Truck& ScenarioRun::truck() const { return *d_->truck; }
 Truck& ScenarioRun::truck() { return *d_->truck; }
+const RobotModel& ScenarioRun::model() const { return d_->model; }
 const std::vector<std::uint32_t>& ScenarioRun::tyres() const { return d_->tyres; }
 const std::vector<bool>& ScenarioRun::tyreContacts() const { return d_->touching; }
 const BermGeometry& ScenarioRun::geometry() const { return d_->geometry; }

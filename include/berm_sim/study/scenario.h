@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "berm_sim/assets/robot_model.h"
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/criteria.h"
 
@@ -172,6 +173,8 @@ class ScenarioRun {
   World& world();
   const Truck& truck() const;
   Truck& truck();
+  /// The truck's URDF (links in the order of truck().links(), joints).
+  const RobotModel& model() const;
   /// Tyre bodies, in the order of the result's wheels (front, then rear).
   const std::vector<std::uint32_t>& tyres() const;
   /// Per tyre: in contact with a particle in the last step.

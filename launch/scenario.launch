@@ -1,0 +1,60 @@
+<launch>
+  <!-- One scenario run in berm_sim_node (README.md "ROS node").
+       roslaunch berm_sim scenario.launch scenario:=S2 berm:=tri height:=2 speed_kmh:=30 -->
+  <arg name="scenario" default="S2" doc="S1 (reversing), S2 (head-on), S3 (shallow angle), S4 (skidding)"/>
+  <arg name="berm" default="tri" doc="berm geometry: tri, tra1 or tra2 (Table 8)"/>
+  <arg name="height" default="2" doc="berm height H [m]"/>
+  <arg name="top_width" default="-1" doc="top width B [m]; negative: the geometry's (0, 1, 2 m)"/>
+  <arg name="length" default="0" doc="berm length [m]; 0: 30 m for S1/S2, 60 m for S3/S4"/>
+  <arg name="berm_file" default="" doc="a saved berm file to load instead of generating one"/>
+  <arg name="speed_kmh" default="30" doc="approach speed [km/h], at most 200"/>
+  <arg name="angle_deg" default="-1" doc="approach angle beta [deg]; negative: 90 for S1/S2, 30 for S3, 0 for S4"/>
+  <arg name="resolution" default="coarse" doc="coarse (PSD x 2, quick) or full (the study's PSD)"/>
+  <arg name="load" default="loaded" doc="truck load state: loaded or empty"/>
+  <arg name="max_time" default="20" doc="simulated time limit after the release [s]"/>
+  <arg name="threads" default="1" doc="solver threads"/>
+  <arg name="real_time" default="false" doc="throttle the simulation to real time (for viewing)"/>
+  <arg name="autostart" default="true" doc="start stepping at once (false: paused, see ~unpause, ~step)"/>
+  <arg name="exit_when_done" default="false" doc="shut the node (and with it this launch) down when the run ends"/>
+  <arg name="output_rate" default="100" doc="rate of /tf, /joint_states, ~wheel_states, ~solver_stats [Hz of sim time]"/>
+  <arg name="particles_rate" default="5" doc="rate of ~particles [Hz of sim time], published only while subscribed"/>
+  <arg name="record" default="false" doc="record a bag in the node (LZ4)"/>
+  <arg name="bag" default="" doc="the bag file; empty: runs/SCENARIO_BERM_HH_VKMH.bag"/>
+  <arg name="record_particle_decimation" default="10" doc="record every N-th particle cloud"/>
+  <arg name="render" default="false" doc="render frames of the impact (issue #7: not available yet)"/>
+  <arg name="rviz" default="false" doc="start rviz with config/berm_sim.rviz"/>
+  <arg name="headless" default="true" doc="no GUI at all (overrides rviz)"/>
+
+  <param name="use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(find berm_sim)/urdf/cat797f.urdf"/>
+
+  <node name="berm_sim_node" pkg="berm_sim" type="berm_sim_node" output="screen" required="$(arg exit_when_done)">
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="berm" value="$(arg berm)"/>
+    <param name="height" value="$(arg height)" type="double"/>
+    <param name="top_width" value="$(arg top_width)" type="double"/>
+    <param name="length" value="$(arg length)" type="double"/>
+    <param name="berm_file" value="$(arg berm_file)"/>
+    <param name="speed_kmh" value="$(arg speed_kmh)" type="double"/>
+    <param name="angle_deg" value="$(arg angle_deg)" type="double"/>
+    <param name="resolution" value="$(arg resolution)"/>
+    <param name="load" value="$(arg load)"/>
+    <param name="max_time" value="$(arg max_time)" type="double"/>
+    <param name="threads" value="$(arg threads)" type="int"/>
+    <param name="real_time" value="$(arg real_time)"/>
+    <param name="autostart" value="$(arg autostart)"/>
+    <param name="exit_when_done" value="$(arg exit_when_done)"/>
+    <param name="output_rate" value="$(arg output_rate)" type="double"/>
+    <param name="particles_rate" value="$(arg particles_rate)" type="double"/>
+    <param name="record" value="$(arg record)"/>
+    <param name="bag" value="$(arg bag)"/>
+    <param name="record_particle_decimation" value="$(arg record_particle_decimation)" type="int"/>
+    <param name="render" value="$(arg render)"/>
+  </node>
+
+  <group if="$(arg rviz)">
+    <group unless="$(arg headless)">
+      <node name="rviz" pkg="rviz" type="rviz" args="-d $(find berm_sim)/config/berm_sim.rviz"/>
+    </group>
+  </group>
+</launch>
