@@ -1,0 +1,265 @@
+// rostest of berm_sim_node (issue #6, tests 1-5), run by test/ros/node.test:
+// topics and their rates, ~pause/~step/~reset with tf lookups after a reset,
+// bad requests, ~run_scenario against the command line, and the bag after
+// the node was stopped with SIGINT. The tests run in this order and share
+// the node.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <signal.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "berm_sim/RunScenario.h"
+#include "berm_sim/Step.h"
+#include "berm_sim/WheelStates.h"
+#include "berm_sim/ros/ros_convert.h"
+
+namespace {
+
+const std::string kNode = "/berm_sim_node";
+
+std::vector<berm_sim::WheelStates> g_wheels;
+std::vector<double> g_particle_stamps;
+std::vector<double> g_clock;
+std::size_t g_particle_points = 0;
+std::set<std::string> g_tf_children;
+std::size_t g_wheels_test1 = 0, g_particles_test1 = 0;
+
+void onWheels(const berm_sim::WheelStates::ConstPtr& m) { g_wheels.push_back(*m); }
+void onParticles(const sensor_msgs::PointCloud2::ConstPtr& m) {
+  g_particle_stamps.push_back(m->header.stamp.toSec());
+  g_particle_points = m->width;
+}
+void onClock(const rosgraph_msgs::Clock::ConstPtr& m) { g_clock.push_back(m->clock.toSec()); }
+void onTf(const tf2_msgs::TFMessage::ConstPtr& m) {
+  for (const auto& t : m->transforms) g_tf_children.insert(t.child_frame_id);
+}
+
+bool trigger(const std::string& name, std::string* message = nullptr) {
+  std_srvs::Trigger t;
+  if (!ros::service::waitForService(kNode + "/" + name, ros::Duration(120))) return false;
+  if (!ros::service::call(kNode + "/" + name, t)) return false;
+  if (message) *message = t.response.message;
+  return t.response.success;
+}
+
+/// Spins (wall time) until `done` or the timeout.
+template <class F>
+bool spinUntil(F done, double timeout_s) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  while (ros::ok() && ros::WallTime::now() < end) {
+    ros::spinOnce();
+    if (done()) return true;
+    ros::WallDuration(0.005).sleep();
+  }
+  return done();
+}
+
+// 1. /clock, /tf, ~wheel_states and ~particles at their configured rates (in
+//    simulated time: output_rate 100 Hz, particles_rate 5 Hz).
+TEST(BermSimNode, PublishesAtTheConfiguredRates) {
+  // The subscriptions live on for the later tests (/clock after ~reset).
+  ros::NodeHandle nh;
+  static ros::Subscriber s1 = nh.subscribe(kNode + "/wheel_states", 1000, onWheels);
+  static ros::Subscriber s2 = nh.subscribe(kNode + "/particles", 100, onParticles);
+  static ros::Subscriber s3 = nh.subscribe("/clock", 5000, onClock);
+  static ros::Subscriber s4 = nh.subscribe("/tf", 1000, onTf);
+  ASSERT_TRUE(ros::service::waitForService(kNode + "/unpause", ros::Duration(180)));
+  // Let the subscriptions connect before the node starts stepping.
+  spinUntil([] { return s1.getNumPublishers() > 0 && s2.getNumPublishers() > 0 && s3.getNumPublishers() > 0; }, 30);
+  ASSERT_TRUE(trigger("unpause"));
+  ASSERT_TRUE(spinUntil([] { return !g_wheels.empty() && g_wheels.back().run_time >= 0.6; }, 300));
+  ASSERT_TRUE(trigger("pause"));
+  spinUntil([] { return false; }, 0.5);  // drain the queues
+
+  g_wheels_test1 = g_wheels.size();
+  g_particles_test1 = g_particle_stamps.size();
+  ASSERT_GE(g_wheels.size(), 40u);
+  for (std::size_t i = 1; i < g_wheels.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_NEAR(g_wheels[i].run_time - g_wheels[i - 1].run_time, 0.01, 1e-6);
+    EXPECT_NEAR(g_wheels[i].header.stamp.toSec() - g_wheels[i - 1].header.stamp.toSec(), 0.01, 1e-6);
+  }
+  ASSERT_EQ(g_wheels.back().wheels.size(), 6u);
+  for (const berm_sim::WheelState& w : g_wheels.back().wheels) EXPECT_EQ(w.name.rfind("tyre_", 0), 0u) << w.name;
+  // The loaded truck rests on its tyres: the contact forces carry its weight.
+  double f = 0.0;
+  for (const berm_sim::WheelState& w : g_wheels.back().wheels) f += w.contact_force;
+  EXPECT_NEAR(f, 629260.0 * 9.81, 0.15 * 629260.0 * 9.81);
+
+  ASSERT_GE(g_particle_stamps.size(), 3u);
+  for (std::size_t i = 1; i < g_particle_stamps.size(); ++i)
+    EXPECT_NEAR(g_particle_stamps[i] - g_particle_stamps[i - 1], 0.2, 1e-6);
+  EXPECT_GT(g_particle_points, 500u);
+
+  ASSERT_GE(g_clock.size(), 500u);
+  for (std::size_t i = 1; i < g_clock.size(); ++i) ASSERT_GT(g_clock[i], g_clock[i - 1]);
+  EXPECT_GT(g_clock.front(), 0.0);
+  for (const char* f : {"base_link", "dump_body", "tyre_front_left", "tyre_rear_right_outer"})
+    EXPECT_TRUE(g_tf_children.count(f)) << f;
+}
+
+// 4. ~pause / ~step / ~reset as documented; every wheel frame resolves in
+//    tf after a reset, and /clock does not go backwards.
+TEST(BermSimNode, PauseStepReset) {
+  ASSERT_TRUE(trigger("pause"));
+  berm_sim::Step st;
+  st.request.steps = 10;
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  ASSERT_TRUE(st.response.success) << st.response.message;
+  const double t1 = st.response.sim_time;
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  ASSERT_TRUE(st.response.success);
+  EXPECT_NEAR(st.response.sim_time - t1, 10 * 1e-3, 1e-9);
+
+  spinUntil([] { return false; }, 0.3);
+  const double clock_before = g_clock.back();
+  std::string msg;
+  ASSERT_TRUE(trigger("reset", &msg)) << msg;
+  st.request.steps = 1;
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  EXPECT_NEAR(st.response.sim_time, 1e-3, 1e-9);  // the run restarted
+  spinUntil([&] { return g_clock.back() > clock_before; }, 10);
+  EXPECT_GT(g_clock.back(), clock_before);
+
+  tf2_ros::Buffer buffer;
+  tf2_ros::TransformListener listener(buffer);
+  st.request.steps = 20;  // publish a few more frames
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  // (No ros::Duration timeouts: the node is paused, so sim time stands still.)
+  for (const char* f : {"tyre_front_left", "tyre_front_right", "tyre_rear_left_outer", "tyre_rear_left_inner",
+                        "tyre_rear_right_inner", "tyre_rear_right_outer", "base_link"}) {
+    std::string err;
+    EXPECT_TRUE(spinUntil([&] { return buffer.canTransform("world", f, ros::Time(0), &err); }, 10.0)) << f << ": " << err;
+  }
+}
+
+// 5. Bad requests get a clear error and the node keeps running.
+TEST(BermSimNode, RefusesBadRequests) {
+  berm_sim::RunScenario rs;
+  rs.request.scenario = "S9";
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  EXPECT_FALSE(rs.response.success);
+  EXPECT_NE(rs.response.message.find("~scenario must be S1, S2, S3 or S4"), std::string::npos) << rs.response.message;
+  rs.request.scenario = "S2";
+  rs.request.speed_kmh = 500;
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  EXPECT_FALSE(rs.response.success);
+  EXPECT_NE(rs.response.message.find("speed_kmh"), std::string::npos) << rs.response.message;
+  rs.request.speed_kmh = 10;
+  rs.request.berm_file = "/nonexistent/berm.berm";
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  EXPECT_FALSE(rs.response.success);
+  EXPECT_NE(rs.response.message.find("berm_file"), std::string::npos) << rs.response.message;
+  berm_sim::Step st;
+  st.request.steps = 0;
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  EXPECT_FALSE(st.response.success);
+  ASSERT_TRUE(trigger("unpause"));
+  st.request.steps = 5;
+  ASSERT_TRUE(ros::service::call(kNode + "/step", st));
+  EXPECT_FALSE(st.response.success);  // not paused
+  EXPECT_TRUE(trigger("pause"));      // still alive
+}
+
+// 2. ~run_scenario gives the verdict and stopping position of the command
+//    line run of the same parameters.
+TEST(BermSimNode, RunScenarioMatchesTheCommandLine) {
+  berm_sim::RunScenario rs;
+  rs.request.scenario = "S1";
+  rs.request.berm = "tri";
+  rs.request.height = 2;
+  rs.request.length = 6;
+  rs.request.speed_kmh = 5;
+  rs.request.max_time = 4;
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  ASSERT_TRUE(rs.response.success) << rs.response.message;
+  const berm_sim::RunResult& r = rs.response.result;
+
+  const std::string cmd = std::string(BERM_SIM_CLI) +
+                          " run --scenario S1 --berm tri --height 2 --length 6 --speed-kmh 5 --max-time 4 --json"
+                          " --out /tmp/berm_sim_rostest_cli 2>/dev/null";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  ASSERT_EQ(::pclose(p), 0) << out;
+  auto number = [&](const std::string& key) {
+    const std::size_t k = out.find("\"" + key + "\": ");
+    return k == std::string::npos ? NAN : std::atof(out.c_str() + k + key.size() + 4);
+  };
+  const bool cli_stopped = out.find("\"stopped\": true") != std::string::npos;
+  const bool cli_c1 = out.find("\"passed_c1\": true") != std::string::npos;
+  EXPECT_EQ(r.stopped, cli_stopped);
+  EXPECT_EQ(r.passed_c1, cli_c1);
+  const double x_cli = number("max_wheel_pos_m");
+  EXPECT_NEAR(r.max_wheel_pos_m, x_cli, 0.01 * std::abs(x_cli)) << out;
+  EXPECT_EQ(r.particles, static_cast<unsigned>(number("particles")));
+}
+
+// 3. The bag holds the expected topics and counts and reopens after the node
+//    was stopped with SIGINT.
+TEST(BermSimNode, BagIsWholeAfterSigint) {
+  ros::NodeHandle nh, pnh("~");
+  int pid = 0;
+  ASSERT_TRUE(nh.getParam(kNode + "/pid", pid));
+  std::string bag;
+  ASSERT_TRUE(pnh.getParam("bag", bag));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(60);
+  while (::kill(pid, 0) == 0 && ros::WallTime::now() < end) ros::WallDuration(0.05).sleep();
+  ASSERT_NE(::kill(pid, 0), 0) << "the node did not exit on SIGINT";
+
+  // The first bag was closed at ~reset; the second one by the SIGINT.
+  for (const std::string& file : {bag, berm_sim::resetBagName(bag, 1)}) {
+    SCOPED_TRACE(file);
+    rosbag::Bag b;
+    ASSERT_NO_THROW(b.open(file, rosbag::bagmode::Read));
+    std::map<std::string, std::size_t> count;
+    rosbag::View v(b);
+    for (const rosbag::MessageInstance& m : v) {
+      ++count[m.getTopic()];
+      EXPECT_GT(m.getTime(), ros::TIME_MIN);
+    }
+    EXPECT_GE(count["/tf_static"], 1u);
+    EXPECT_GE(count[kNode + "/berm"], 1u);
+    EXPECT_GT(count[kNode + "/wheel_states"], 0u);
+    EXPECT_EQ(count["/tf"], count[kNode + "/wheel_states"]);
+    EXPECT_EQ(count["/joint_states"], count[kNode + "/wheel_states"]);
+    EXPECT_EQ(count[kNode + "/solver_stats"], count[kNode + "/wheel_states"]);
+    EXPECT_GT(count[kNode + "/particles"], 0u);
+    if (file == bag) {
+      // Everything test 1 received was recorded (decimation 1).
+      EXPECT_GE(count[kNode + "/wheel_states"], g_wheels_test1);
+      EXPECT_GE(count[kNode + "/particles"], g_particles_test1);
+    } else {
+      EXPECT_EQ(count[kNode + "/result"], 1u);  // the ~run_scenario run ended in it
+    }
+    b.close();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_berm_sim_node");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
