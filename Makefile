@@ -22,10 +22,11 @@ configure: deps
 build: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS)
 
-# The main job: the default scenario (S2 head-on, Tri H = 2 m, 20 km/h, coarse).
+# The main job: the default scenario (S2 head-on, Tri H = 2 m, 30 km/h, coarse)
+# through the ROS node, recording a bag; ARGS adds roslaunch args (name:=value).
 demo: configure
-	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim
-	$(ROS) $(BERM_SIM) run --threads $(JOBS) $(ARGS)
+	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_node berm_sim
+	$(ROS) roslaunch berm_sim scenario.launch exit_when_done:=true record:=true threads:=$(JOBS) $(ARGS)
 
 core-demo: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_core_demo

@@ -19,7 +19,8 @@
   <arg name="output_rate" default="100" doc="rate of /tf, /joint_states, ~wheel_states, ~solver_stats [Hz of sim time]"/>
   <arg name="particles_rate" default="5" doc="rate of ~particles [Hz of sim time], published only while subscribed"/>
   <arg name="record" default="false" doc="record a bag in the node (LZ4)"/>
-  <arg name="bag" default="" doc="the bag file; empty: runs/SCENARIO_BERM_HH_VKMH.bag"/>
+  <arg name="out_dir" default="$(optenv PWD /tmp)/runs" doc="output folder (bags); default runs/ in the folder roslaunch was started from"/>
+  <arg name="bag" default="" doc="the bag file; empty: OUT_DIR/SCENARIO_BERM_HH_VKMH.bag"/>
   <arg name="record_particle_decimation" default="10" doc="record every N-th particle cloud"/>
   <arg name="render" default="false" doc="render frames of the impact (issue #7: not available yet)"/>
   <arg name="rviz" default="false" doc="start rviz with config/berm_sim.rviz"/>
@@ -48,6 +49,7 @@
     <param name="particles_rate" value="$(arg particles_rate)" type="double"/>
     <param name="record" value="$(arg record)"/>
     <param name="bag" value="$(arg bag)"/>
+    <param name="out_dir" value="$(arg out_dir)"/>
     <param name="record_particle_decimation" value="$(arg record_particle_decimation)" type="int"/>
     <param name="render" value="$(arg render)"/>
   </node>

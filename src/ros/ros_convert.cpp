@@ -274,8 +274,8 @@ berm_sim::RunResult runResultMsg(const ScenarioResult& r) {
   return m;
 }
 
-std::string defaultBagName(const std::string& scenario, const std::string& berm, double height, double speed_kmh) {
-  return "runs/" + scenario + "_" + berm + "_H" + fmtG(height) + "_" + fmtG(speed_kmh) + "kmh.bag";
+std::string defaultBagName(const std::string& dir, const std::string& scenario, const std::string& berm, double height, double speed_kmh) {
+  return dir + "/" + scenario + "_" + berm + "_H" + fmtG(height) + "_" + fmtG(speed_kmh) + "kmh.bag";
 }
 
 std::string resetBagName(const std::string& bag, int n) {

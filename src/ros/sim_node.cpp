@@ -77,7 +77,7 @@ SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   paused_ = !p_.autostart;
 
   spec_ = specFrom(p_);
-  if (p_.record) openBag(p_.bag.empty() ? defaultBagName(p_.scenario, p_.berm, p_.height, p_.speed_kmh) : p_.bag);
+  if (p_.record) openBag(p_.bag.empty() ? defaultBagName(p_.out_dir, p_.scenario, p_.berm, p_.height, p_.speed_kmh) : p_.bag);
   startRun(spec_);
   tf_static_->sendTransform(staticTransforms(now()));
   pnh_.setParam("pid", static_cast<int>(::getpid()));
@@ -114,6 +114,7 @@ void SimNode::readParams() {
   pnh_.param("exit_when_done", p_.exit_when_done, p_.exit_when_done);
   pnh_.param("record", p_.record, p_.record);
   pnh_.param<std::string>("bag", p_.bag, p_.bag);
+  pnh_.param<std::string>("out_dir", p_.out_dir, p_.out_dir);
   pnh_.param("record_topics", p_.record_topics, p_.record_topics);
   pnh_.param("record_particle_decimation", p_.record_particle_decimation, p_.record_particle_decimation);
 }

@@ -48,8 +48,8 @@ sensor_msgs::PointCloud2 particleCloud(const World& world, const ros::Time& t);
 visualization_msgs::MarkerArray bermMarkers(const BermGeometry& g, const CriteriaLines& lines, const ros::Time& t);
 berm_sim::RunResult runResultMsg(const ScenarioResult& r);
 
-/// runs/<scenario>_<berm>_H<h>_<v>kmh.bag
-std::string defaultBagName(const std::string& scenario, const std::string& berm, double height, double speed_kmh);
+/// <dir>/<scenario>_<berm>_H<h>_<v>kmh.bag
+std::string defaultBagName(const std::string& dir, const std::string& scenario, const std::string& berm, double height, double speed_kmh);
 /// The bag after the n-th ~reset: "<stem>_reset<n>.bag".
 std::string resetBagName(const std::string& bag, int n);
 /// True when `topic` is to be recorded: `list` empty (everything), or it

@@ -43,7 +43,8 @@ struct NodeParams {
   bool autostart = true;         // start stepping at once (else paused)
   bool exit_when_done = false;   // shut down after the run ends (roslaunch demo)
   bool record = false;
-  std::string bag;               // default runs/<scenario>_<berm>_H<h>_<v>kmh.bag
+  std::string bag;               // default <out_dir>/<scenario>_<berm>_H<h>_<v>kmh.bag
+  std::string out_dir = "runs";  // relative paths: to the node's working folder (roslaunch: ~/.ros)
   std::vector<std::string> record_topics;  // empty: all the node publishes
   int record_particle_decimation = 10;     // record every N-th particle cloud
 };
