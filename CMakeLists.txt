@@ -35,7 +35,7 @@ if(catkin_FOUND)
   add_service_files(DIRECTORY srv FILES RunScenario.srv Step.srv)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
   catkin_package(INCLUDE_DIRS include
-                 LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_ros
+                 LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros
                  CATKIN_DEPENDS message_runtime roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
                                 sensor_msgs visualization_msgs rosgraph_msgs)
 endif()
@@ -81,6 +81,18 @@ if(NOT BERM_SIM_CORE_ONLY)
   add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
     src/programs/validation_report.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_study)
+endif()
+
+# -------------------------------------------------------------- render ----
+# Off-screen rendering through OSMesa (llvmpipe), PNG frames (libpng).
+if(NOT BERM_SIM_CORE_ONLY)
+  find_package(PNG REQUIRED)
+  find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+  file(GLOB BERM_SIM_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp)
+  add_library(berm_sim_render ${BERM_SIM_RENDER_SOURCES})
+  target_link_libraries(berm_sim_render PUBLIC berm_sim_study PRIVATE ${OSMESA_LIBRARY} PNG::PNG)
+  target_compile_options(berm_sim_render PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  set_target_properties(berm_sim_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
 # ----------------------------------------------------------------- ros ----
@@ -132,7 +144,7 @@ if(BUILD_TESTING)
   gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
   if(NOT BERM_SIM_CORE_ONLY)
-    foreach(layer assets study)
+    foreach(layer assets study render)
       file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/${layer}/test_*.cpp)
       add_executable(test_${layer} ${tests})
       target_link_libraries(test_${layer} PRIVATE berm_sim_${layer} GTest::gtest GTest::gtest_main)

@@ -1,0 +1,131 @@
+// The OSMesa renderer (issue #7, tests 1 and 3, and a mesh silhouette check):
+// a known sphere's centre and background colours and its projected radius
+// against the pinhole model, identical images for the same state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "berm_sim/render/renderer.h"
+
+namespace berm_sim {
+namespace {
+
+Camera testCamera() {
+  Camera c;
+  c.eye = Vec3(0, -10, 0);
+  c.target = Vec3::Zero();
+  c.up = Vec3::UnitZ();
+  c.fov_y_deg = 40.0;
+  c.width = 320;
+  c.height = 240;
+  return c;
+}
+
+RenderScene oneSphere() {
+  RenderScene s;
+  s.terrain = false;
+  s.background = Vec3(0.1, 0.2, 0.3);
+  s.spheres.push_back({Vec3::Zero(), 1.0, Vec3(0.8, 0.2, 0.1)});
+  return s;
+}
+
+bool isBackground(const std::uint8_t* p, const Vec3& bg) {
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(p[k] - std::lround(255.0 * bg[k])) > 1) return false;
+  return true;
+}
+
+TEST(Render, KnownSphereColoursAndProjectedRadius) {
+  Renderer r(320, 240, 1);
+  const RenderScene scene = oneSphere();
+  const Camera cam = testCamera();
+  const Image img = r.render(scene, cam);
+  ASSERT_EQ(img.width, 320);
+  ASSERT_EQ(img.height, 240);
+  // The centre: the normal faces the eye, view-space (0, 0, 1).
+  const Vec3 expect = shade(Vec3(0.8, 0.2, 0.1), Vec3(0, 0, 1));
+  const std::uint8_t* c = img.at(160, 120);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], 255.0 * expect[k], 2.0) << k;
+  EXPECT_EQ(c[3], 255);
+  EXPECT_TRUE(isBackground(img.at(3, 3), scene.background));
+  EXPECT_TRUE(isBackground(img.at(316, 236), scene.background));
+  // Projected radius: f r / sqrt(d^2 - r^2), f = H / (2 tan(fov / 2)).
+  const double expect_r = cam.focalPx() * 1.0 / std::sqrt(100.0 - 1.0);
+  int left = -1, right = -1, top = -1, bottom = -1;
+  for (int x = 0; x < 320; ++x)
+    if (!isBackground(img.at(x, 120), scene.background)) {
+      if (left < 0) left = x;
+      right = x;
+    }
+  for (int y = 0; y < 240; ++y)
+    if (!isBackground(img.at(160, y), scene.background)) {
+      if (top < 0) top = y;
+      bottom = y;
+    }
+  EXPECT_NEAR(0.5 * (right - left + 1), expect_r, 2.0);
+  EXPECT_NEAR(0.5 * (bottom - top + 1), expect_r, 2.0);
+  EXPECT_NEAR(0.5 * (left + right + 1), 160.0, 1.0);
+}
+
+TEST(Render, SameStateGivesIdenticalImages) {
+  RenderScene scene = oneSphere();
+  scene.terrain = true;
+  scene.terrain_centre = Vec3(0, 0, -1);
+  for (int i = 0; i < 50; ++i)
+    scene.spheres.push_back({Vec3(0.3 * (i % 7) - 1.0, 0.2 * (i % 5), 0.25 * (i / 7) - 1.0), 0.15 + 0.01 * i,
+                             colourRamp(i / 50.0)});
+  Renderer a(320, 240, 4);
+  const Image i1 = a.render(scene, testCamera());
+  const Image i2 = a.render(scene, testCamera());
+  Renderer b(320, 240, 4);
+  const Image i3 = b.render(scene, testCamera());
+  EXPECT_EQ(i1.rgba, i2.rgba);
+  EXPECT_EQ(i1.rgba, i3.rgba);
+}
+
+TEST(Render, MeshSilhouetteStaysInsideItsProjectedBounds) {
+  // A 2 x 1 x 0.5 m box, turned and shifted.
+  std::vector<double> v;
+  for (int i = 0; i < 8; ++i) {
+    v.push_back(i & 1 ? 1.0 : -1.0);
+    v.push_back(i & 2 ? 0.5 : -0.5);
+    v.push_back(i & 4 ? 0.25 : -0.25);
+  }
+  const std::vector<std::uint32_t> f = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                        2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  auto box = std::make_shared<const TriMesh>(v, f);
+  RenderScene scene;
+  scene.terrain = false;
+  scene.background = Vec3(0, 0, 0);
+  MeshInstance m;
+  m.mesh = box;
+  m.pose.pos = Vec3(0.5, 1.0, 0.3);
+  m.pose.rot = Quat(Eigen::AngleAxisd(0.6, Vec3(0.2, 0.3, 1.0).normalized()));
+  m.colour = Vec3(1, 1, 1);
+  scene.meshes.push_back(m);
+  const Camera cam = testCamera();
+  Renderer r(320, 240, 1);
+  const Image img = r.render(scene, cam);
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (int i = 0; i < 8; ++i) {
+    double x, y;
+    ASSERT_TRUE(cam.project(m.pose.apply(box->vertex(i)), x, y));
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  int drawn = 0, outside = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      if (isBackground(img.at(x, y), scene.background)) continue;
+      ++drawn;
+      if (x + 0.5 < x0 - 1 || x + 0.5 > x1 + 1 || y + 0.5 < y0 - 1 || y + 0.5 > y1 + 1) ++outside;
+    }
+  EXPECT_GT(drawn, 500);
+  EXPECT_EQ(outside, 0);
+}
+
+}  // namespace
+}  // namespace berm_sim
