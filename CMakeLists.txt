@@ -78,9 +78,6 @@ if(NOT BERM_SIM_CORE_ONLY)
   target_compile_definitions(berm_sim_study PRIVATE BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   set_target_properties(berm_sim_study PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
-    src/programs/validation_report.cpp)
-  target_link_libraries(berm_sim PRIVATE berm_sim_study)
 endif()
 
 # -------------------------------------------------------------- render ----
@@ -93,6 +90,12 @@ if(NOT BERM_SIM_CORE_ONLY)
   target_link_libraries(berm_sim_render PUBLIC berm_sim_study PRIVATE ${OSMESA_LIBRARY} PNG::PNG)
   target_compile_options(berm_sim_render PRIVATE -Wall -Wextra -Wno-unused-parameter)
   set_target_properties(berm_sim_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
+if(NOT BERM_SIM_CORE_ONLY)
+  add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
+    src/programs/validation_report.cpp)
+  target_link_libraries(berm_sim PRIVATE berm_sim_render)
 endif()
 
 # ----------------------------------------------------------------- ros ----
@@ -119,11 +122,16 @@ target_link_libraries(berm_sim_core_demo PRIVATE berm_sim_core)
 file(GLOB BERM_SIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${BERM_SIM_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  # bench_truck needs the truck (study layer), absent from core-only builds.
-  if(name STREQUAL "bench_truck")
+  # bench_truck needs the truck (study layer), bench_render the renderer;
+  # both are absent from core-only builds.
+  if(name STREQUAL "bench_truck" OR name STREQUAL "bench_render")
     if(NOT BERM_SIM_CORE_ONLY)
       add_executable(${name} ${src})
-      target_link_libraries(${name} PRIVATE berm_sim_study)
+      if(name STREQUAL "bench_render")
+        target_link_libraries(${name} PRIVATE berm_sim_render)
+      else()
+        target_link_libraries(${name} PRIVATE berm_sim_study)
+      endif()
     endif()
     continue()
   endif()

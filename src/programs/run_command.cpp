@@ -9,6 +9,7 @@
 
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/render/run_frames.h"
 #include "berm_sim/study/scenario.h"
 #include "cli.h"
 #include "commands.h"
@@ -47,6 +48,13 @@ const char* kRunUsage =
     "  --threads N        solver threads (default 1)\n"
     "  --out DIR          output folder (default runs/<scenario>_<berm>_H<h>_<v>kmh_<res>)\n"
     "  --json             print the result JSON on stdout\n"
+    "  --render           render the run (OSMesa): <out>/frames/frame_NNNNN.png, the key\n"
+    "                     frames key_before_contact.png, key_max_climb.png, key_final.png,\n"
+    "                     and run.mp4 when ffmpeg is installed\n"
+    "  --camera C         side, oblique, top, behind, follow (default oblique)\n"
+    "  --fps F            frames per simulated second (default 25)\n"
+    "  --size WxH         frame size in pixels (default 1280x720)\n"
+    "  --colour-by C      particle colours: speed (0-3 m/s), radius, displacement (0-0.5 m)\n"
     "  -h, --help         this text\n"
     "\n"
     "Exit status: 0 the run finished (stopped or not), 2 bad usage, 3 a rejected\n"
@@ -60,7 +68,8 @@ struct RunOptions {
   double clearance = 0.5, max_time = 20.0;
   std::string berm_file, save_berm, out;
   double seed = 1, threads = 1;
-  bool json = false;
+  bool json = false, render = false;
+  RunRenderOptions ro;
 };
 
 std::string lower(std::string s) {
@@ -92,6 +101,17 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else if (n == "threads") o.threads = number();
   else if (n == "out") o.out = v;
   else if (n == "json") o.json = v == "true" || v == "1";
+  else if (n == "render") o.render = v == "true" || v == "1";
+  else if (n == "camera") o.ro.camera = v;
+  else if (n == "fps") o.ro.fps = number();
+  else if (n == "size") {
+    int w = 0, h = 0;
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &tail) != 2) usageError("--size must be WIDTHxHEIGHT, e.g. 1280x720");
+    o.ro.width = w;
+    o.ro.height = h;
+  }
+  else if (n == "colour-by" || n == "color-by") o.ro.colour_by = v;
   else usageError("unknown option '--" + name + "'");
 }
 
@@ -114,6 +134,11 @@ void check(const RunOptions& o) {
   if (o.seed < 0 || o.seed != std::floor(o.seed)) usageError("--seed must be a non-negative integer");
   if (o.threads < 1 || o.threads > 256 || o.threads != std::floor(o.threads)) usageError("--threads must be 1-256");
   if (!o.berm_file.empty() && !o.save_berm.empty()) usageError("--save-berm and --berm-file exclude each other");
+  try {
+    validate(o.ro);
+  } catch (const std::invalid_argument& e) {
+    usageError(e.what());
+  }
   if (!o.berm_file.empty()) {
     std::ifstream f(o.berm_file);
     if (!f) usageError("--berm-file: cannot open '" + o.berm_file + "'");
@@ -141,8 +166,8 @@ int runCommand(int argc, char** argv) {
     const std::string a = argv[i];
     if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'");
     const std::string name = a.substr(2);
-    if (name == "json") {
-      o.json = true;
+    if (name == "json" || name == "render") {
+      setOption(o, name, "true");
       continue;
     }
     if (i + 1 >= argc) usageError(a + " needs a value");
@@ -188,7 +213,17 @@ int runCommand(int argc, char** argv) {
     std::fprintf(stderr, "berm_sim: t %5.2f / %g s simulated, speed %5.2f km/h, front-most wheel x %6.2f m, %.0f s wall%s\n",
                  t, s.max_time_s, 3.6 * v, x, wall, eta);
   };
-  const ScenarioResult r = runScenario(s);
+  ScenarioResult r;
+  if (o.render) {
+    ScenarioRun run(s);
+    FrameRecorder rec(out + "/frames", run, o.ro);
+    rec.frame(run);
+    while (run.step()) rec.frame(run);
+    r = run.finish();
+    std::fprintf(stderr, "berm_sim: rendered %s\n", rec.finish(run).c_str());
+  } else {
+    r = runScenario(s);
+  }
   writeScenarioOutputs(out, r);
   const std::string json = scenarioJson(r);
   char summary[400];

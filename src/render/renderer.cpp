@@ -165,8 +165,9 @@ Vec3 shade(const Vec3& colour, const Vec3& n) {
 
 Vec3 colourRamp(double t) {
   t = std::min(1.0, std::max(0.0, std::isfinite(t) ? t : 0.0));
-  static const Vec3 stops[5] = {Vec3(0.27, 0.00, 0.33), Vec3(0.23, 0.32, 0.55), Vec3(0.13, 0.57, 0.55),
-                                Vec3(0.37, 0.79, 0.38), Vec3(0.99, 0.91, 0.14)};
+  // Light enough at the low end to stand out against the terrain.
+  static const Vec3 stops[5] = {Vec3(0.42, 0.50, 0.85), Vec3(0.20, 0.70, 0.75), Vec3(0.35, 0.80, 0.35),
+                                Vec3(0.98, 0.85, 0.15), Vec3(0.90, 0.20, 0.10)};
   const double s = t * 4.0;
   const int i = std::min(3, static_cast<int>(s));
   return stops[i] + (stops[i + 1] - stops[i]) * (s - i);

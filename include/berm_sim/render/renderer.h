@@ -87,8 +87,8 @@ class Renderer {
   std::unique_ptr<Impl> d_;
 };
 
-/// Colour maps for particles: a perceptually ordered ramp (dark blue ->
-/// teal -> yellow) at t in [0, 1] (clamped).
+/// The particle colour ramp at t in [0, 1] (clamped): blue -> teal ->
+/// green -> yellow -> red.
 Vec3 colourRamp(double t);
 
 }  // namespace berm_sim

@@ -1,0 +1,80 @@
+// Pictures of a scenario run: the scene of a ScenarioRun (particles coloured
+// by speed, radius or displacement; the truck from its URDF visuals; the
+// C1/C2 lines and the berm outline), camera presets matching the study's
+// views, and a recorder that writes numbered frames, three key frames and an
+// MP4 (Debian's ffmpeg, when installed).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "berm_sim/render/renderer.h"
+#include "berm_sim/study/scenario.h"
+
+namespace berm_sim {
+
+struct RunRenderOptions {
+  std::string colour_by = "speed";  // speed, radius, displacement
+  double colour_max = 0.0;          // top of the colour ramp; 0: 3 m/s, the largest radius, 0.5 m
+  std::string camera = "oblique";   // side, oblique, top, behind, follow
+  int width = 1280, height = 720, samples = 4;
+  double fps = 25.0;                // frames per simulated second
+  bool video = true;                // assemble frames into run.mp4 when ffmpeg exists
+};
+
+/// Throws std::invalid_argument naming a bad option.
+void validate(const RunRenderOptions& o);
+
+/// The names camera presets accept.
+const std::vector<std::string>& cameraPresets();
+
+/// The scene builder of one run: loads the truck's visual meshes once.
+class RunScene {
+ public:
+  explicit RunScene(const ScenarioRun& run);
+  RenderScene build(const ScenarioRun& run, const RunRenderOptions& o) const;
+  /// A preset camera ("side", "oblique", "top", "behind", "follow") for the
+  /// run's current state. Throws std::invalid_argument for another name.
+  Camera camera(const ScenarioRun& run, const std::string& preset, int width, int height) const;
+
+ private:
+  struct Visual {
+    std::size_t link;
+    std::shared_ptr<const TriMesh> mesh;
+    Pose origin;  // mesh frame in the link frame
+    Vec3 colour;
+  };
+  std::vector<Visual> visuals_;
+  std::vector<Vec3> start_;  // particle positions at the start (displacement)
+};
+
+/// Renders a run as it is stepped: call frame() after every step.
+class FrameRecorder {
+ public:
+  /// Creates `dir`. Throws std::invalid_argument, RenderError, AssetError.
+  FrameRecorder(const std::string& dir, const ScenarioRun& run, const RunRenderOptions& o);
+  ~FrameRecorder();
+  /// Renders a frame when one is due (every 1 / fps of simulated time).
+  void frame(const ScenarioRun& run);
+  /// The final frame, the key frames and the video. Returns a line saying
+  /// what was written.
+  std::string finish(const ScenarioRun& run);
+  int frames() const { return frames_; }
+  double renderSeconds() const { return render_s_; }
+
+ private:
+  Image renderNow(const ScenarioRun& run);
+  std::string dir_;
+  RunRenderOptions o_;
+  RunScene scene_;
+  Renderer renderer_;
+  double next_t_ = 0.0, render_s_ = 0.0;
+  int frames_ = 0;
+  Image last_before_contact_, max_climb_;
+  bool contact_seen_ = false;
+  double max_climb_m_ = -1.0;
+  std::vector<double> first_z_;
+};
+
+}  // namespace berm_sim

@@ -1,0 +1,258 @@
+#include "berm_sim/render/run_frames.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "berm_sim/assets/mesh_loader.h"
+#include "berm_sim/assets/output_files.h"
+#include "berm_sim/core/world.h"
+#include "berm_sim/study/truck.h"
+
+namespace berm_sim {
+
+namespace {
+
+std::shared_ptr<const TriMesh> boxMesh(const Vec3& size) {
+  std::vector<double> v;
+  for (int i = 0; i < 8; ++i) {
+    v.push_back((i & 1 ? 0.5 : -0.5) * size.x());
+    v.push_back((i & 2 ? 0.5 : -0.5) * size.y());
+    v.push_back((i & 4 ? 0.5 : -0.5) * size.z());
+  }
+  return std::make_shared<const TriMesh>(v, std::vector<std::uint32_t>{0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6,
+                                                                       0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7,
+                                                                       0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5});
+}
+
+/// A closed cylinder along the local z axis, centred on the origin.
+std::shared_ptr<const TriMesh> cylinderMesh(double r, double len, int n = 32) {
+  std::vector<double> v;
+  std::vector<std::uint32_t> f;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * M_PI * k / n;
+    for (double z : {-0.5 * len, 0.5 * len}) {
+      v.push_back(r * std::cos(a));
+      v.push_back(r * std::sin(a));
+      v.push_back(z);
+    }
+  }
+  const std::uint32_t c0 = static_cast<std::uint32_t>(v.size() / 3);
+  v.insert(v.end(), {0, 0, -0.5 * len, 0, 0, 0.5 * len});
+  for (int k = 0; k < n; ++k) {
+    const std::uint32_t a = 2 * k, b = 2 * ((k + 1) % n);
+    f.insert(f.end(), {a, b, a + 1, a + 1, b, b + 1, c0, b, a, c0 + 1, a + 1, b + 1});
+  }
+  return std::make_shared<const TriMesh>(v, f);
+}
+
+/// A UV sphere.
+std::shared_ptr<const TriMesh> sphereMesh(double r, int n = 16) {
+  std::vector<double> v;
+  std::vector<std::uint32_t> f;
+  const int rings = n / 2;
+  for (int i = 0; i <= rings; ++i) {
+    const double t = M_PI * i / rings;
+    for (int k = 0; k < n; ++k) {
+      const double a = 2.0 * M_PI * k / n;
+      v.insert(v.end(), {r * std::sin(t) * std::cos(a), r * std::sin(t) * std::sin(a), r * std::cos(t)});
+    }
+  }
+  for (int i = 0; i < rings; ++i)
+    for (int k = 0; k < n; ++k) {
+      const std::uint32_t a = i * n + k, b = i * n + (k + 1) % n, c = a + n, d = b + n;
+      if (i > 0) f.insert(f.end(), {a, c, b});
+      if (i < rings - 1) f.insert(f.end(), {b, c, d});
+    }
+  return std::make_shared<const TriMesh>(v, f);
+}
+
+Vec3 linkColour(const std::string& link) {
+  if (link.find("tyre") != std::string::npos) return Vec3(0.13, 0.13, 0.13);
+  if (link.find("chassis") != std::string::npos || link.find("dump") != std::string::npos)
+    return Vec3(0.95, 0.72, 0.08);
+  return Vec3(0.45, 0.45, 0.45);
+}
+
+}  // namespace
+
+void validate(const RunRenderOptions& o) {
+  if (o.colour_by != "speed" && o.colour_by != "radius" && o.colour_by != "displacement")
+    throw std::invalid_argument("render: colour by speed, radius or displacement, got '" + o.colour_by + "'");
+  if (std::find(cameraPresets().begin(), cameraPresets().end(), o.camera) == cameraPresets().end())
+    throw std::invalid_argument("render: camera must be side, oblique, top, behind or follow, got '" + o.camera + "'");
+  if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
+    throw std::invalid_argument("render: width and height must be 16-8192 pixels");
+  if (o.samples < 1 || o.samples > 16) throw std::invalid_argument("render: samples must be 1-16");
+  if (!(o.fps > 0.0 && o.fps <= 1000.0)) throw std::invalid_argument("render: fps must be in (0, 1000]");
+  if (!(o.colour_max >= 0.0) || !std::isfinite(o.colour_max)) throw std::invalid_argument("render: colour max must be >= 0");
+}
+
+const std::vector<std::string>& cameraPresets() {
+  static const std::vector<std::string> p{"side", "oblique", "top", "behind", "follow"};
+  return p;
+}
+
+RunScene::RunScene(const ScenarioRun& run) {
+  const RobotModel& m = run.model();
+  const std::vector<std::string>& links = run.truck().links();
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const UrdfLink* l = m.findLink(links[i]);
+    if (!l) continue;
+    for (const UrdfGeometry& g : l->visuals) {
+      Visual v;
+      v.link = i;
+      v.origin = g.origin;
+      v.colour = linkColour(links[i]);
+      switch (g.kind) {
+        case UrdfGeometryKind::Mesh:
+          v.mesh = std::make_shared<const TriMesh>(loadTriMesh(g.mesh_file, g.mesh_scale));
+          break;
+        case UrdfGeometryKind::Box: v.mesh = boxMesh(g.size); break;
+        case UrdfGeometryKind::Cylinder: v.mesh = cylinderMesh(g.radius, g.length); break;
+        case UrdfGeometryKind::Sphere: v.mesh = sphereMesh(g.radius); break;
+      }
+      if (v.mesh) visuals_.push_back(v);
+    }
+  }
+  start_ = run.world().particles().x;
+}
+
+RenderScene RunScene::build(const ScenarioRun& run, const RunRenderOptions& o) const {
+  RenderScene s;
+  const World& w = run.world();
+  const Particles& p = w.particles();
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const double top = o.colour_max > 0.0 ? o.colour_max
+                     : o.colour_by == "speed" ? 3.0
+                     : o.colour_by == "radius" ? std::max(r_max, 1e-6)
+                                               : 0.5;
+  s.spheres.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double value = 0.0;
+    if (o.colour_by == "speed") value = p.v[i].norm();
+    else if (o.colour_by == "radius") value = p.radius[i];
+    else value = i < start_.size() ? (p.x[i] - start_[i]).norm() : 0.0;
+    s.spheres.push_back({p.x[i], p.radius[i], colourRamp(value / top)});
+  }
+  for (const Visual& v : visuals_) s.meshes.push_back({v.mesh, run.truck().linkPose(w, v.link) * v.origin, v.colour});
+  // The berm outline and the criteria lines.
+  const BermGeometry& g = run.geometry();
+  const double w2 = 0.5 * g.baseWidth(), b2 = 0.5 * g.top_width, h = g.height;
+  const Vec3 prof[4] = {Vec3(-w2, 0, 0.01), Vec3(-b2, 0, h), Vec3(b2, 0, h), Vec3(w2, 0, 0.01)};
+  const Vec3 outline(0.35, 0.3, 0.25);
+  for (double y : {0.0, g.length})
+    for (int k = 0; k < 3; ++k) s.lines.push_back({prof[k] + Vec3(0, y, 0), prof[k + 1] + Vec3(0, y, 0), outline});
+  const CriteriaLines& cl = run.partial().lines;
+  s.lines.push_back({Vec3(cl.c1_x, 0, h + 0.05), Vec3(cl.c1_x, g.length, h + 0.05), Vec3(0.1, 0.9, 0.1)});
+  if (cl.c2_applies) s.lines.push_back({Vec3(cl.c2_x, 0, 0.03), Vec3(cl.c2_x, g.length, 0.03), Vec3(0.9, 0.1, 0.1)});
+  const Vec3 c = w.body(run.truck().chassis()).pose.pos;
+  s.terrain_centre = Vec3(std::round(0.5 * c.x()), std::round(c.y()), 0.0);
+  return s;
+}
+
+Camera RunScene::camera(const ScenarioRun& run, const std::string& preset, int width, int height) const {
+  const World& w = run.world();
+  const Body& ch = w.body(run.truck().chassis());
+  const Vec3 c = ch.pose.pos;
+  const Vec3 focus(0.5 * (std::min(c.x(), 0.0) - 2.0), c.y(), 1.5);  // between the truck and the berm
+  Camera cam;
+  cam.width = width;
+  cam.height = height;
+  cam.fov_y_deg = 40.0;
+  if (preset == "side") {
+    cam.eye = focus + Vec3(0, -45, 4);
+    cam.target = focus;
+  } else if (preset == "oblique") {
+    cam.eye = focus + Vec3(-26, -34, 18);
+    cam.target = focus;
+  } else if (preset == "top") {
+    cam.eye = focus + Vec3(0, 0, 65);
+    cam.target = focus;
+    cam.up = Vec3::UnitY();
+  } else if (preset == "behind" || preset == "follow") {
+    Vec3 dir = Vec3(ch.v.x(), ch.v.y(), 0.0);
+    if (dir.norm() < 0.3) dir = Vec3(1, 0, 0);  // toward the berm
+    dir.normalize();
+    if (preset == "behind") {
+      cam.eye = c - 26.0 * dir + Vec3(0, 0, 9);
+      cam.target = c + 8.0 * dir;
+    } else {
+      cam.eye = c + Vec3(-14, -18, 9);
+      cam.target = c;
+    }
+  } else {
+    throw std::invalid_argument("render: unknown camera '" + preset + "'");
+  }
+  return cam;
+}
+
+FrameRecorder::FrameRecorder(const std::string& dir, const ScenarioRun& run, const RunRenderOptions& o)
+    : dir_(dir), o_(o), scene_(run), renderer_(o.width, o.height, o.samples) {
+  validate(o);
+  makeDirectories(dir);
+  first_z_.assign(run.tyres().size(), NAN);
+}
+
+FrameRecorder::~FrameRecorder() = default;
+
+Image FrameRecorder::renderNow(const ScenarioRun& run) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Image img = renderer_.render(scene_.build(run, o_), scene_.camera(run, o_.camera, o_.width, o_.height));
+  render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return img;
+}
+
+void FrameRecorder::frame(const ScenarioRun& run) {
+  const double t = run.time();
+  if (t + 1e-9 < next_t_) return;
+  next_t_ += 1.0 / o_.fps;
+  Image img = renderNow(run);
+  char name[64];
+  std::snprintf(name, sizeof name, "/frame_%05d.png", frames_++);
+  writePng(dir_ + name, img);
+  // Key frames: the last frame before the first berm contact, the frame of
+  // the largest wheel climb.
+  const std::vector<bool>& touch = run.tyreContacts();
+  double climb = -1.0;
+  for (std::size_t k = 0; k < touch.size(); ++k) {
+    const double z = run.world().body(run.tyres()[k]).pose.pos.z();
+    if (touch[k] && std::isnan(first_z_[k])) first_z_[k] = z;
+    if (!std::isnan(first_z_[k])) climb = std::max(climb, z - first_z_[k]);
+  }
+  const bool contact = std::any_of(first_z_.begin(), first_z_.end(), [](double z) { return !std::isnan(z); });
+  if (!contact) last_before_contact_ = img;
+  if (contact && !contact_seen_ && !last_before_contact_.rgba.empty())
+    writePng(dir_ + "/key_before_contact.png", last_before_contact_);
+  contact_seen_ = contact_seen_ || contact;
+  if (contact && climb > max_climb_m_) {
+    max_climb_m_ = climb;
+    max_climb_ = std::move(img);
+  }
+}
+
+std::string FrameRecorder::finish(const ScenarioRun& run) {
+  const Image last = renderNow(run);
+  writePng(dir_ + "/key_final.png", last);
+  if (!max_climb_.rgba.empty()) writePng(dir_ + "/key_max_climb.png", max_climb_);
+  if (!contact_seen_ && !last_before_contact_.rgba.empty()) writePng(dir_ + "/key_before_contact.png", last_before_contact_);
+  std::string video = "no video (ffmpeg not installed)";
+  if (o_.video && std::system("command -v ffmpeg > /dev/null 2>&1") == 0 && frames_ > 0) {
+    char cmd[1024];
+    std::snprintf(cmd, sizeof cmd,
+                  "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -c:v libx264 -pix_fmt yuv420p "
+                  "-vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '%s/run.mp4.tmp.mp4' && mv '%s/run.mp4.tmp.mp4' '%s/run.mp4'",
+                  o_.fps, dir_.c_str(), dir_.c_str(), dir_.c_str(), dir_.c_str());
+    video = std::system(cmd) == 0 ? dir_ + "/run.mp4" : "the video failed (ffmpeg), frames kept";
+  }
+  char line[512];
+  std::snprintf(line, sizeof line, "%d frames (%.2f s per frame), key frames key_before_contact.png, key_max_climb.png, "
+                "key_final.png in %s; %s", frames_, frames_ ? render_s_ / (frames_ + 1) : render_s_, dir_.c_str(), video.c_str());
+  return line;
+}
+
+}  // namespace berm_sim
