@@ -30,14 +30,14 @@ endif()
 if(catkin_FOUND)
   # The ROS layer's packages and the node's messages (msg/, srv/).
   find_package(catkin REQUIRED COMPONENTS roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
-               sensor_msgs visualization_msgs rosgraph_msgs message_generation)
+               sensor_msgs visualization_msgs rosgraph_msgs image_transport message_generation)
   add_message_files(DIRECTORY msg FILES WheelState.msg WheelStates.msg TruckCmd.msg SolverReport.msg RunResult.msg)
   add_service_files(DIRECTORY srv FILES RunScenario.srv Step.srv)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
   catkin_package(INCLUDE_DIRS include
                  LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros
                  CATKIN_DEPENDS message_runtime roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
-                                sensor_msgs visualization_msgs rosgraph_msgs)
+                                sensor_msgs visualization_msgs rosgraph_msgs image_transport)
 endif()
 
 # ---------------------------------------------------------------- core ----
@@ -105,7 +105,7 @@ if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
   add_library(berm_sim_ros ${BERM_SIM_ROS_SOURCES})
   target_include_directories(berm_sim_ros PUBLIC ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION}
                                                  ${catkin_INCLUDE_DIRS})
-  target_link_libraries(berm_sim_ros PUBLIC berm_sim_study ${catkin_LIBRARIES})
+  target_link_libraries(berm_sim_ros PUBLIC berm_sim_render ${catkin_LIBRARIES})
   target_compile_options(berm_sim_ros PRIVATE -Wall -Wextra -Wno-unused-parameter)
   add_dependencies(berm_sim_ros ${PROJECT_NAME}_generate_messages_cpp)
   set_target_properties(berm_sim_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -22,7 +22,9 @@
   <arg name="out_dir" default="$(optenv PWD /tmp)/runs" doc="output folder (bags); default runs/ in the folder roslaunch was started from"/>
   <arg name="bag" default="" doc="the bag file; empty: OUT_DIR/SCENARIO_BERM_HH_VKMH.bag"/>
   <arg name="record_particle_decimation" default="10" doc="record every N-th particle cloud"/>
-  <arg name="render" default="false" doc="render frames of the impact (issue #7: not available yet)"/>
+  <arg name="render" default="false" doc="render frames (OUT_DIR/SCENARIO_N_frames/) and publish ~camera/image"/>
+  <arg name="camera" default="oblique" doc="render camera: side, oblique, top, behind, follow"/>
+  <arg name="render_fps" default="10" doc="rendered frames per simulated second"/>
   <arg name="rviz" default="false" doc="start rviz with config/berm_sim.rviz"/>
   <arg name="headless" default="true" doc="no GUI at all (overrides rviz)"/>
 
@@ -52,6 +54,8 @@
     <param name="out_dir" value="$(arg out_dir)"/>
     <param name="record_particle_decimation" value="$(arg record_particle_decimation)" type="int"/>
     <param name="render" value="$(arg render)"/>
+    <param name="camera" value="$(arg camera)"/>
+    <param name="render_fps" value="$(arg render_fps)" type="double"/>
   </node>
 
   <group if="$(arg rviz)">

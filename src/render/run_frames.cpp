@@ -202,8 +202,10 @@ FrameRecorder::~FrameRecorder() = default;
 
 Image FrameRecorder::renderNow(const ScenarioRun& run) {
   const auto t0 = std::chrono::steady_clock::now();
-  Image img = renderer_.render(scene_.build(run, o_), scene_.camera(run, o_.camera, o_.width, o_.height));
+  const Camera cam = scene_.camera(run, o_.camera, o_.width, o_.height);
+  Image img = renderer_.render(scene_.build(run, o_), cam);
   render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (on_frame) on_frame(img, cam);
   return img;
 }
 

@@ -274,6 +274,43 @@ berm_sim::RunResult runResultMsg(const ScenarioResult& r) {
   return m;
 }
 
+void cameraMessages(const Image& img, const Camera& cam, const ros::Time& t, sensor_msgs::Image& im,
+                    sensor_msgs::CameraInfo& info) {
+  im.header.stamp = t;
+  im.header.frame_id = "render_camera";
+  im.width = static_cast<std::uint32_t>(img.width);
+  im.height = static_cast<std::uint32_t>(img.height);
+  im.encoding = "rgb8";
+  im.is_bigendian = 0;
+  im.step = 3 * im.width;
+  im.data.resize(static_cast<std::size_t>(im.step) * im.height);
+  for (std::size_t i = 0, n = static_cast<std::size_t>(img.width) * img.height; i < n; ++i)
+    for (int k = 0; k < 3; ++k) im.data[3 * i + k] = img.rgba[4 * i + k];
+  info.header = im.header;
+  info.width = im.width;
+  info.height = im.height;
+  info.distortion_model = "plumb_bob";
+  info.D.assign(5, 0.0);
+  const double f = cam.focalPx(), cx = 0.5 * img.width, cy = 0.5 * img.height;
+  info.K = {f, 0, cx, 0, f, cy, 0, 0, 1};
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
+}
+
+geometry_msgs::TransformStamped cameraTransform(const Camera& cam, const ros::Time& t) {
+  const Vec3 fwd = (cam.target - cam.eye).normalized();
+  const Vec3 right = fwd.cross(cam.up).normalized();
+  const Vec3 down = fwd.cross(right);
+  Mat3 r;
+  r.col(0) = right;
+  r.col(1) = down;
+  r.col(2) = fwd;
+  Pose p;
+  p.pos = cam.eye;
+  p.rot = Quat(r);
+  return transform(p, "world", "render_camera", t);
+}
+
 std::string defaultBagName(const std::string& dir, const std::string& scenario, const std::string& berm, double height, double speed_kmh) {
   return dir + "/" + scenario + "_" + berm + "_H" + fmtG(height) + "_" + fmtG(speed_kmh) + "kmh.bag";
 }

@@ -48,6 +48,16 @@ void validateParams(const NodeParams& p) {
   require(p.particles_rate > 0.0 && p.particles_rate <= 100.0, "~particles_rate must be in (0, 100] Hz");
   require(p.record_particle_decimation >= 1, "~record_particle_decimation must be at least 1");
   if (!p.berm_file.empty()) require(fileExists(p.berm_file), "~berm_file: no such file '" + p.berm_file + "'");
+  RunRenderOptions ro;
+  ro.camera = p.camera;
+  ro.fps = p.render_fps;
+  ro.width = p.render_width;
+  ro.height = p.render_height;
+  try {
+    validate(ro);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("~camera/~render_fps/~render_width/~render_height: ") + e.what());
+  }
 }
 
 }  // namespace
@@ -74,6 +84,8 @@ SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   cmd_sub_ = pnh_.subscribe("truck_cmd", 10, &SimNode::onTruckCmd, this);
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   tf_static_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
+  it_ = std::make_unique<image_transport::ImageTransport>(pnh_);
+  camera_pub_ = it_->advertiseCamera("camera/image", 2);
   paused_ = !p_.autostart;
 
   spec_ = specFrom(p_);
@@ -117,6 +129,11 @@ void SimNode::readParams() {
   pnh_.param<std::string>("out_dir", p_.out_dir, p_.out_dir);
   pnh_.param("record_topics", p_.record_topics, p_.record_topics);
   pnh_.param("record_particle_decimation", p_.record_particle_decimation, p_.record_particle_decimation);
+  pnh_.param("render", p_.render, p_.render);
+  pnh_.param<std::string>("camera", p_.camera, p_.camera);
+  pnh_.param("render_fps", p_.render_fps, p_.render_fps);
+  pnh_.param("render_width", p_.render_width, p_.render_width);
+  pnh_.param("render_height", p_.render_height, p_.render_height);
 }
 
 ScenarioSpec SimNode::specFrom(const NodeParams& p) const {
@@ -147,8 +164,22 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
   ++runs_started_;
   ROS_INFO("berm_sim_node: %s run at %.1f km/h: settling the truck and placing it", spec.scenario.c_str(),
            spec.speed_kmh);
+  recorder_.reset();
   run_ = std::make_unique<ScenarioRun>(spec);
   spec_ = spec;
+  if (p_.render) {
+    RunRenderOptions ro;
+    ro.camera = p_.camera;
+    ro.fps = p_.render_fps;
+    ro.width = p_.render_width;
+    ro.height = p_.render_height;
+    const std::string dir = p_.out_dir + "/" + spec.scenario + "_" + std::to_string(runs_started_) + "_frames";
+    recorder_ = std::make_unique<FrameRecorder>(dir, *run_, ro);
+    recorder_->on_frame = [this](const Image& img, const Camera& cam) {
+      publishCamera(img, cam);
+    };
+    ROS_INFO("berm_sim_node: rendering frames into %s", dir.c_str());
+  }
   ended_ = false;
   next_output_ = 0.0;
   next_particles_ = 0.0;
@@ -166,6 +197,15 @@ template <class M>
 void SimNode::record(const std::string& topic, const M& msg) {
   if (!bag_ || !recordsTopic(p_.record_topics, topic)) return;
   bag_->write(topic, now(), msg);
+}
+
+void SimNode::publishCamera(const Image& img, const Camera& cam) {
+  if (camera_pub_.getNumSubscribers() == 0) return;
+  sensor_msgs::Image im;
+  sensor_msgs::CameraInfo info;
+  cameraMessages(img, cam, now(), im, info);
+  camera_pub_.publish(im, info);
+  tf_->sendTransform(cameraTransform(cam, now()));
 }
 
 void SimNode::publishClock() {
@@ -241,6 +281,7 @@ bool SimNode::stepOnce() {
   run_->truck().applyDriveTorque(run_->world(), drive_torque_);
   const bool more = run_->step();
   trackers_.update(*run_);
+  if (recorder_ && more) recorder_->frame(*run_);
   publishClock();
   publishAll(false);
   if (!more) endRun();
@@ -257,6 +298,10 @@ void SimNode::endRun() {
            r.end_reason.c_str(), r.criteria.passed_c1 ? "passed" : "held",
            r.lines.c2_applies ? (r.criteria.passed_c2 ? "passed" : "held") : "n/a", r.criteria.max_wheel_pos_m,
            r.stop_time_s, r.wall_s);
+  if (recorder_) {
+    ROS_INFO("berm_sim_node: rendered %s", recorder_->finish(*run_).c_str());
+    recorder_.reset();
+  }
   std::printf("%s\n", scenarioJson(r).c_str());
   std::fflush(stdout);
   closeBag();

@@ -5,6 +5,7 @@
 // MP4 (Debian's ffmpeg, when installed).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,6 +62,8 @@ class FrameRecorder {
   /// what was written.
   std::string finish(const ScenarioRun& run);
   int frames() const { return frames_; }
+  /// Called with every frame rendered (the ROS node publishes it).
+  std::function<void(const Image&, const Camera&)> on_frame;
   double renderSeconds() const { return render_s_; }
 
  private:

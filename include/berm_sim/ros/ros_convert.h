@@ -9,6 +9,8 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <ros/time.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -19,6 +21,8 @@
 #include "berm_sim/RunResult.h"
 #include "berm_sim/SolverReport.h"
 #include "berm_sim/WheelStates.h"
+#include "berm_sim/render/camera.h"
+#include "berm_sim/render/image.h"
 #include "berm_sim/study/scenario.h"
 
 namespace berm_sim {
@@ -47,6 +51,12 @@ sensor_msgs::PointCloud2 particleCloud(const World& world, const ros::Time& t);
 /// and the C1 (green) and C2 (red) lines on the terrain, frame world.
 visualization_msgs::MarkerArray bermMarkers(const BermGeometry& g, const CriteriaLines& lines, const ros::Time& t);
 berm_sim::RunResult runResultMsg(const ScenarioResult& r);
+/// A rendered frame as sensor_msgs/Image (rgb8) and its pinhole
+/// CameraInfo (frame render_camera: z forward, x right, y down).
+void cameraMessages(const Image& img, const Camera& cam, const ros::Time& t, sensor_msgs::Image& im,
+                    sensor_msgs::CameraInfo& info);
+/// world -> render_camera for the camera's pose.
+geometry_msgs::TransformStamped cameraTransform(const Camera& cam, const ros::Time& t);
 
 /// <dir>/<scenario>_<berm>_H<h>_<v>kmh.bag
 std::string defaultBagName(const std::string& dir, const std::string& scenario, const std::string& berm, double height, double speed_kmh);

@@ -23,7 +23,9 @@
 #include "berm_sim/RunScenario.h"
 #include "berm_sim/Step.h"
 #include "berm_sim/TruckCmd.h"
+#include "berm_sim/render/run_frames.h"
 #include "berm_sim/ros/ros_convert.h"
+#include <image_transport/image_transport.h>
 #include "berm_sim/study/scenario.h"
 #include "std_srvs/Trigger.h"
 
@@ -47,6 +49,10 @@ struct NodeParams {
   std::string out_dir = "runs";  // relative paths: to the node's working folder (roslaunch: ~/.ros)
   std::vector<std::string> record_topics;  // empty: all the node publishes
   int record_particle_decimation = 10;     // record every N-th particle cloud
+  bool render = false;           // render frames (out_dir/<run>_frames/) and publish ~camera/image
+  std::string camera = "oblique";
+  double render_fps = 10.0;      // frames per simulated second
+  int render_width = 960, render_height = 540;
 };
 
 class SimNode {
@@ -71,6 +77,7 @@ class SimNode {
   bool stepOnce();   // one step and the publications due; false once the run ended
   void publishAll(bool force);
   void publishClock();
+  void publishCamera(const Image& img, const Camera& cam);
   void publishTf();
   void publishWheels();
   void publishStats();
@@ -111,6 +118,9 @@ class SimNode {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> tf_static_;
   std::unique_ptr<rosbag::Bag> bag_;
+  std::unique_ptr<image_transport::ImageTransport> it_;
+  image_transport::CameraPublisher camera_pub_;
+  std::unique_ptr<FrameRecorder> recorder_;
   std::string bag_file_;
   bool bag_static_pending_ = false;
 };
