@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <stdexcept>
 
 #include "berm_sim/assets/mesh_loader.h"
@@ -196,6 +197,45 @@ FrameRecorder::FrameRecorder(const std::string& dir, const ScenarioRun& run, con
   validate(o);
   makeDirectories(dir);
   first_z_.assign(run.tyres().size(), NAN);
+  if (o.overlay) font_ = std::make_unique<TextOverlay>(std::max(10, o.height / 36));
+}
+
+void FrameRecorder::drawOverlay(Image& img, const ScenarioRun& run) const {
+  if (!font_) return;
+  const ScenarioSpec& s = run.spec();
+  const ScenarioResult& r = run.partial();
+  const World& w = run.world();
+  const int px = font_->pixelHeight();
+  static const std::map<std::string, std::string> names = {{"S1", "S1 reversing"}, {"S2", "S2 head-on"},
+                                                           {"S3", "S3 shallow angle"}, {"S4", "S4 skidding"},
+                                                           {"back-analysis", "back analysis"}};
+  const auto it = names.find(s.scenario);
+  double climb = 0.0;
+  for (std::size_t k = 0; k < first_z_.size(); ++k)
+    if (!std::isnan(first_z_[k])) climb = std::max(climb, w.body(run.tyres()[k]).pose.pos.z() - first_z_[k]);
+  char l1[256], l2[256];
+  std::snprintf(l1, sizeof l1, "%s  |  %s H %.2f m  |  %.1f km/h, beta %.0f deg  |  %s, %zu particles",
+                it == names.end() ? s.scenario.c_str() : it->second.c_str(), run.geometry().type.c_str(),
+                run.geometry().height, s.speed_kmh, r.angle_deg, s.resolution.c_str(), w.particles().size());
+  std::snprintf(l2, sizeof l2, "t = %.2f s   truck %.1f km/h   wheel climb %.2f m", run.time(),
+                3.6 * w.body(run.truck().chassis()).v.norm(), climb);
+  const int pw = std::max(font_->width(l1), font_->width(l2)) + 2 * px / 2;
+  fillRect(img, px / 2, px / 2, pw, 3 * px, Vec3(0, 0, 0), 0.45);
+  font_->draw(img, px, px / 2 + px + px / 6, l1, Vec3(1, 1, 1));
+  font_->draw(img, px, px / 2 + 2 * px + px / 2, l2, Vec3(1, 1, 1));
+  const std::string unit = o_.colour_by == "speed" ? "speed (m/s)"
+                           : o_.colour_by == "radius" ? "radius (m)"
+                                                      : "displacement (m)";
+  double top = o_.colour_max;
+  if (top <= 0.0) {
+    top = o_.colour_by == "speed" ? 3.0 : o_.colour_by == "displacement" ? 0.5 : 0.0;
+    if (o_.colour_by == "radius")
+      for (double rr : w.particles().radius) top = std::max(top, rr);
+  }
+  char hi[32];
+  std::snprintf(hi, sizeof hi, "%.2g", top);
+  const int bh = img.height / 3, bw = std::max(8, px);
+  drawColourBar(img, *font_, img.width - bw - 4 * px, img.height - bh - 2 * px, bw, bh, unit, "0", hi);
 }
 
 FrameRecorder::~FrameRecorder() = default;
@@ -204,6 +244,7 @@ Image FrameRecorder::renderNow(const ScenarioRun& run) {
   const auto t0 = std::chrono::steady_clock::now();
   const Camera cam = scene_.camera(run, o_.camera, o_.width, o_.height);
   Image img = renderer_.render(scene_.build(run, o_), cam);
+  drawOverlay(img, run);
   render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (on_frame) on_frame(img, cam);
   return img;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "berm_sim/render/overlay.h"
 #include "berm_sim/render/renderer.h"
 
 namespace berm_sim {
@@ -125,6 +126,36 @@ TEST(Render, MeshSilhouetteStaysInsideItsProjectedBounds) {
     }
   EXPECT_GT(drawn, 500);
   EXPECT_EQ(outside, 0);
+}
+
+}  // namespace
+}  // namespace berm_sim
+
+namespace berm_sim {
+namespace {
+
+// Overlay text lands where it is drawn and nowhere else.
+TEST(Render, OverlayTextDrawsInsideItsBox) {
+  Image img;
+  img.width = 200;
+  img.height = 60;
+  img.rgba.assign(200 * 60 * 4, 0);
+  TextOverlay font(20);
+  const std::string text = "t = 1.25 s";
+  const int w = font.width(text);
+  EXPECT_GT(w, 40);
+  EXPECT_LT(w, 200);
+  font.draw(img, 10, 40, text, Vec3(1, 1, 1));
+  int lit = 0, outside = 0;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 200; ++x) {
+      if (img.at(x, y)[0] == 0) continue;
+      ++lit;
+      if (x < 9 || x > 10 + w + 2 || y < 40 - 22 || y > 40 + 6) ++outside;
+    }
+  EXPECT_GT(lit, 50);
+  EXPECT_EQ(outside, 0);
+  EXPECT_THROW(TextOverlay(20, "/nonexistent/font.ttf"), RenderError);
 }
 
 }  // namespace

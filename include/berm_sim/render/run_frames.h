@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "berm_sim/render/overlay.h"
 #include "berm_sim/render/renderer.h"
 #include "berm_sim/study/scenario.h"
 
@@ -22,6 +23,7 @@ struct RunRenderOptions {
   int width = 1280, height = 720, samples = 4;
   double fps = 25.0;                // frames per simulated second
   bool video = true;                // assemble frames into run.mp4 when ffmpeg exists
+  bool overlay = true;              // text (scenario, time, speed) and the colour bar
 };
 
 /// Throws std::invalid_argument naming a bad option.
@@ -68,10 +70,12 @@ class FrameRecorder {
 
  private:
   Image renderNow(const ScenarioRun& run);
+  void drawOverlay(Image& img, const ScenarioRun& run) const;
   std::string dir_;
   RunRenderOptions o_;
   RunScene scene_;
   Renderer renderer_;
+  std::unique_ptr<TextOverlay> font_;
   double next_t_ = 0.0, render_s_ = 0.0;
   int frames_ = 0;
   Image last_before_contact_, max_climb_;
