@@ -116,6 +116,12 @@ if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
 endif()
 
 # ----------------------------------------------------------- programs ----
+# With catkin the command line can also read bags (berm_sim render-bag).
+if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
+  target_sources(berm_sim PRIVATE src/programs/render_bag_command.cpp)
+  target_link_libraries(berm_sim PRIVATE berm_sim_ros)
+  target_compile_definitions(berm_sim PRIVATE BERM_SIM_WITH_ROSBAG)
+endif()
 add_executable(berm_sim_core_demo src/programs/core_demo.cpp)
 target_link_libraries(berm_sim_core_demo PRIVATE berm_sim_core)
 

@@ -864,8 +864,17 @@ void World::checkState() {
   }
   const double ke = kineticEnergy();
   // Runaway: a thousandfold jump of the kinetic energy within one step
-  // (impacts and springs release energy, but not at that rate).
-  if (ke > 1e3 * (ke_before_step_ + 1.0)) {
+  // (impacts and springs release energy, but not at that rate). The floor
+  // scales with the scene: 50 times what gravity gives all the mass in one
+  // step from rest, 0.5 M (g h)^2, so that a large heap released from rest
+  // (a 4 m berm: ~900 t, ~1 kJ after the first step) is not taken for one.
+  double mass = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) mass += particles_.mass(i);
+  for (const Body& b : bodies_)
+    if (b.dynamic() && !b.shaft) mass += b.mass;
+  const double gh = settings_.gravity.norm() * settings_.h;
+  const double floor_j = 1.0 + 50.0 * 0.5 * mass * gh * gh;
+  if (ke > 1e3 * ke_before_step_ + floor_j) {
     throw NumericalBlowUp(step_count_, "kinetic energy jumped from " + std::to_string(ke_before_step_) +
                                            " J to " + std::to_string(ke) + " J");
   }

@@ -39,6 +39,7 @@ using namespace berm_sim;
 const char* kUsage =
     "usage: berm_sim validate [NAME...] [options]\n"
     "       berm_sim run [options]      (one truck-berm run; berm_sim run --help)\n"
+    "       berm_sim render-bag BAG --out DIR   (frames of a recorded run; --help)\n"
     "       berm_sim sweep [options]    (speed sweeps, critical velocities, design charts;\n"
     "                                    berm_sim sweep --help)\n"
     "\n"
@@ -560,11 +561,16 @@ int main(int argc, char** argv) {
     if (cmd == "validate") return validate(argc, argv);
     if (cmd == "run") return runCommand(argc, argv);
     if (cmd == "sweep") return sweepCommand(argc, argv);
+#ifdef BERM_SIM_WITH_ROSBAG
+    if (cmd == "render-bag") return renderBagCommand(argc, argv);
+#else
+    if (cmd == "render-bag") usageError("render-bag needs a build with catkin (rosbag)");
+#endif
     if (cmd == "-h" || cmd == "--help" || cmd == "help") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    usageError("unknown command '" + cmd + "' (validate, run, sweep)");
+    usageError("unknown command '" + cmd + "' (validate, run, sweep, render-bag)");
   } catch (const berm_sim::AssetError& e) {
     std::fprintf(stderr, "berm_sim: %s\n", e.what());
     return 3;

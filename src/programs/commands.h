@@ -9,4 +9,7 @@ int runCommand(int argc, char** argv);
 /// `berm_sim sweep ...`: speed sweeps, critical velocities, design charts (sweep_command.cpp).
 int sweepCommand(int argc, char** argv);
 
+/// `berm_sim render-bag ...`: frames from a bag the node recorded (render_bag_command.cpp; catkin builds only).
+int renderBagCommand(int argc, char** argv);
+
 }  // namespace berm_sim

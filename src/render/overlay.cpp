@@ -72,8 +72,9 @@ void fillRect(Image& img, int x, int y, int w, int h, const Vec3& colour, double
 void drawColourBar(Image& img, const TextOverlay& font, int x, int y, int w, int h, const std::string& title,
                    const std::string& lo, const std::string& hi) {
   const int px = font.pixelHeight();
-  fillRect(img, x - 6, y - px - 10, std::max(w + 12 + font.width(hi) + 8, font.width(title) + 12), h + px + 16,
-           Vec3(0, 0, 0), 0.45);
+  const int pw = std::max(w + 12 + font.width(hi) + 8, font.width(title) + 12);
+  x = std::min(x, img.width - pw);  // the panel stays inside the image
+  fillRect(img, x - 6, y - px - 10, pw, h + px + 16, Vec3(0, 0, 0), 0.45);
   font.draw(img, x, y - 6, title, Vec3(1, 1, 1));
   for (int j = 0; j < h; ++j) {
     const Vec3 c = colourRamp(1.0 - static_cast<double>(j) / std::max(1, h - 1));

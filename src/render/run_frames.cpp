@@ -97,17 +97,14 @@ const std::vector<std::string>& cameraPresets() {
   return p;
 }
 
-RunScene::RunScene(const ScenarioRun& run) {
-  const RobotModel& m = run.model();
-  const std::vector<std::string>& links = run.truck().links();
-  for (std::size_t i = 0; i < links.size(); ++i) {
-    const UrdfLink* l = m.findLink(links[i]);
-    if (!l) continue;
-    for (const UrdfGeometry& g : l->visuals) {
-      Visual v;
-      v.link = i;
+std::vector<LinkVisual> loadLinkVisuals(const RobotModel& m) {
+  std::vector<LinkVisual> out;
+  for (const UrdfLink& l : m.links) {
+    for (const UrdfGeometry& g : l.visuals) {
+      LinkVisual v;
+      v.link = l.name;
       v.origin = g.origin;
-      v.colour = linkColour(links[i]);
+      v.colour = linkColour(l.name);
       switch (g.kind) {
         case UrdfGeometryKind::Mesh:
           v.mesh = std::make_shared<const TriMesh>(loadTriMesh(g.mesh_file, g.mesh_scale));
@@ -116,50 +113,30 @@ RunScene::RunScene(const ScenarioRun& run) {
         case UrdfGeometryKind::Cylinder: v.mesh = cylinderMesh(g.radius, g.length); break;
         case UrdfGeometryKind::Sphere: v.mesh = sphereMesh(g.radius); break;
       }
-      if (v.mesh) visuals_.push_back(v);
+      if (v.mesh) out.push_back(v);
     }
   }
-  start_ = run.world().particles().x;
+  return out;
 }
 
-RenderScene RunScene::build(const ScenarioRun& run, const RunRenderOptions& o) const {
-  RenderScene s;
-  const World& w = run.world();
-  const Particles& p = w.particles();
-  double r_max = 0.0;
-  for (double r : p.radius) r_max = std::max(r_max, r);
-  const double top = o.colour_max > 0.0 ? o.colour_max
-                     : o.colour_by == "speed" ? 3.0
-                     : o.colour_by == "radius" ? std::max(r_max, 1e-6)
-                                               : 0.5;
-  s.spheres.reserve(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    double value = 0.0;
-    if (o.colour_by == "speed") value = p.v[i].norm();
-    else if (o.colour_by == "radius") value = p.radius[i];
-    else value = i < start_.size() ? (p.x[i] - start_[i]).norm() : 0.0;
-    s.spheres.push_back({p.x[i], p.radius[i], colourRamp(value / top)});
-  }
-  for (const Visual& v : visuals_) s.meshes.push_back({v.mesh, run.truck().linkPose(w, v.link) * v.origin, v.colour});
-  // The berm outline and the criteria lines.
-  const BermGeometry& g = run.geometry();
+double colourTop(const RunRenderOptions& o, double r_max) {
+  if (o.colour_max > 0.0) return o.colour_max;
+  if (o.colour_by == "speed") return 3.0;
+  if (o.colour_by == "radius") return std::max(r_max, 1e-6);
+  return 0.5;
+}
+
+void addBermLines(RenderScene& s, const BermGeometry& g, const CriteriaLines& cl) {
   const double w2 = 0.5 * g.baseWidth(), b2 = 0.5 * g.top_width, h = g.height;
   const Vec3 prof[4] = {Vec3(-w2, 0, 0.01), Vec3(-b2, 0, h), Vec3(b2, 0, h), Vec3(w2, 0, 0.01)};
   const Vec3 outline(0.35, 0.3, 0.25);
   for (double y : {0.0, g.length})
     for (int k = 0; k < 3; ++k) s.lines.push_back({prof[k] + Vec3(0, y, 0), prof[k + 1] + Vec3(0, y, 0), outline});
-  const CriteriaLines& cl = run.partial().lines;
   s.lines.push_back({Vec3(cl.c1_x, 0, h + 0.05), Vec3(cl.c1_x, g.length, h + 0.05), Vec3(0.1, 0.9, 0.1)});
   if (cl.c2_applies) s.lines.push_back({Vec3(cl.c2_x, 0, 0.03), Vec3(cl.c2_x, g.length, 0.03), Vec3(0.9, 0.1, 0.1)});
-  const Vec3 c = w.body(run.truck().chassis()).pose.pos;
-  s.terrain_centre = Vec3(std::round(0.5 * c.x()), std::round(c.y()), 0.0);
-  return s;
 }
 
-Camera RunScene::camera(const ScenarioRun& run, const std::string& preset, int width, int height) const {
-  const World& w = run.world();
-  const Body& ch = w.body(run.truck().chassis());
-  const Vec3 c = ch.pose.pos;
+Camera presetCamera(const std::string& preset, const Vec3& c, const Vec3& v, int width, int height) {
   const Vec3 focus(0.5 * (std::min(c.x(), 0.0) - 2.0), c.y(), 1.5);  // between the truck and the berm
   Camera cam;
   cam.width = width;
@@ -176,7 +153,7 @@ Camera RunScene::camera(const ScenarioRun& run, const std::string& preset, int w
     cam.target = focus;
     cam.up = Vec3::UnitY();
   } else if (preset == "behind" || preset == "follow") {
-    Vec3 dir = Vec3(ch.v.x(), ch.v.y(), 0.0);
+    Vec3 dir = Vec3(v.x(), v.y(), 0.0);
     if (dir.norm() < 0.3) dir = Vec3(1, 0, 0);  // toward the berm
     dir.normalize();
     if (preset == "behind") {
@@ -190,6 +167,52 @@ Camera RunScene::camera(const ScenarioRun& run, const std::string& preset, int w
     throw std::invalid_argument("render: unknown camera '" + preset + "'");
   }
   return cam;
+}
+
+std::string assembleVideo(const std::string& dir, double fps) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) return "no video (ffmpeg not installed)";
+  char cmd[1024];
+  std::snprintf(cmd, sizeof cmd,
+                "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -c:v libx264 -pix_fmt yuv420p "
+                "-vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '%s/run.tmp.mp4' && mv '%s/run.tmp.mp4' '%s/run.mp4'",
+                fps, dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+  return std::system(cmd) == 0 ? dir + "/run.mp4" : "the video failed (ffmpeg), frames kept";
+}
+
+RunScene::RunScene(const ScenarioRun& run) {
+  const std::vector<std::string>& links = run.truck().links();
+  for (const LinkVisual& lv : loadLinkVisuals(run.model())) {
+    const std::size_t i = static_cast<std::size_t>(std::find(links.begin(), links.end(), lv.link) - links.begin());
+    if (i < links.size()) visuals_.push_back({i, lv.mesh, lv.origin, lv.colour});
+  }
+  start_ = run.world().particles().x;
+}
+
+RenderScene RunScene::build(const ScenarioRun& run, const RunRenderOptions& o) const {
+  RenderScene s;
+  const World& w = run.world();
+  const Particles& p = w.particles();
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const double top = colourTop(o, r_max);
+  s.spheres.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double value = 0.0;
+    if (o.colour_by == "speed") value = p.v[i].norm();
+    else if (o.colour_by == "radius") value = p.radius[i];
+    else value = i < start_.size() ? (p.x[i] - start_[i]).norm() : 0.0;
+    s.spheres.push_back({p.x[i], p.radius[i], colourRamp(value / top)});
+  }
+  for (const Visual& v : visuals_) s.meshes.push_back({v.mesh, run.truck().linkPose(w, v.link) * v.origin, v.colour});
+  addBermLines(s, run.geometry(), run.partial().lines);
+  const Vec3 c = w.body(run.truck().chassis()).pose.pos;
+  s.terrain_centre = Vec3(std::round(0.5 * c.x()), std::round(c.y()), 0.0);
+  return s;
+}
+
+Camera RunScene::camera(const ScenarioRun& run, const std::string& preset, int width, int height) const {
+  const Body& ch = run.world().body(run.truck().chassis());
+  return presetCamera(preset, ch.pose.pos, ch.v, width, height);
 }
 
 FrameRecorder::FrameRecorder(const std::string& dir, const ScenarioRun& run, const RunRenderOptions& o)
@@ -283,15 +306,7 @@ std::string FrameRecorder::finish(const ScenarioRun& run) {
   writePng(dir_ + "/key_final.png", last);
   if (!max_climb_.rgba.empty()) writePng(dir_ + "/key_max_climb.png", max_climb_);
   if (!contact_seen_ && !last_before_contact_.rgba.empty()) writePng(dir_ + "/key_before_contact.png", last_before_contact_);
-  std::string video = "no video (ffmpeg not installed)";
-  if (o_.video && std::system("command -v ffmpeg > /dev/null 2>&1") == 0 && frames_ > 0) {
-    char cmd[1024];
-    std::snprintf(cmd, sizeof cmd,
-                  "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -c:v libx264 -pix_fmt yuv420p "
-                  "-vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '%s/run.mp4.tmp.mp4' && mv '%s/run.mp4.tmp.mp4' '%s/run.mp4'",
-                  o_.fps, dir_.c_str(), dir_.c_str(), dir_.c_str(), dir_.c_str());
-    video = std::system(cmd) == 0 ? dir_ + "/run.mp4" : "the video failed (ffmpeg), frames kept";
-  }
+  const std::string video = o_.video && frames_ > 0 ? assembleVideo(dir_, o_.fps) : "no video";
   char line[512];
   std::snprintf(line, sizeof line, "%d frames (%.2f s per frame), key frames key_before_contact.png, key_max_climb.png, "
                 "key_final.png in %s; %s", frames_, frames_ ? render_s_ / (frames_ + 1) : render_s_, dir_.c_str(), video.c_str());

@@ -53,3 +53,39 @@ TEST(FreeFall, SpinningBoxKeepsMomentumAndEnergyOfRotation) {
 }
 
 }  // namespace berm_sim
+
+namespace berm_sim {
+
+// Blow-up detection (README "Blow-ups"): a heavy heap released from rest is
+// not a runaway (one step of gravity on 1,000 t at h = 5 ms gives ~1.2 kJ,
+// which an absolute threshold of 1 kJ took for one), while a thousandfold
+// energy jump within a step is reported.
+TEST(FreeFall, HeavyReleaseIsNoBlowUpButAnEnergyJumpIs) {
+  World::Settings s;
+  s.h = 5e-3;
+  {
+    World w(s);
+    for (int i = 0; i < 100; ++i)  // 100 x 10 t, well apart
+      w.particles().add(Vec3(3.0 * i, 0, 10), 1.0, 10000.0 / (4.0 / 3.0 * M_PI), 0);
+    EXPECT_NO_THROW(w.step());
+    EXPECT_GT(w.stats().kinetic_energy, 1000.0);  // above the old absolute threshold
+  }
+  {
+    World w(s);
+    Body b;
+    b.mass = 1000.0;
+    b.inertia = boxInertia(b.mass, Vec3(0.5, 0.5, 0.5));
+    b.pose.pos = Vec3(0, 0, 10);
+    const std::uint32_t id = w.addBody(b);
+    w.step();
+    w.body(id).force = Vec3(1.5e7, 0, 0);  // 75 m/s in one step: 2.8 MJ
+    try {
+      w.step();
+      ADD_FAILURE() << "no blow-up reported";
+    } catch (const NumericalBlowUp& e) {
+      EXPECT_NE(std::string(e.what()).find("kinetic energy jumped"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace berm_sim

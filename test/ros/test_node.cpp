@@ -255,6 +255,47 @@ TEST(BermSimNode, BagIsWholeAfterSigint) {
   }
 }
 
+// Issue #7, test 4: re-rendering the first bag gives one frame per 1 / fps
+// of bag time from its first to its last /tf message.
+TEST(BermSimNode, RenderBagGivesTheExpectedFrames) {
+  ros::NodeHandle pnh("~");
+  std::string bag;
+  ASSERT_TRUE(pnh.getParam("bag", bag));
+  double first = -1.0, last = -1.0;
+  {
+    rosbag::Bag b(bag, rosbag::bagmode::Read);
+    rosbag::View v(b, rosbag::TopicQuery(std::vector<std::string>{"/tf"}));
+    for (const rosbag::MessageInstance& m : v) {
+      if (first < 0.0) first = m.getTime().toSec();
+      last = m.getTime().toSec();
+    }
+  }
+  ASSERT_GT(last, first);
+  const double fps = 20.0;
+  const int expect = static_cast<int>(std::floor((last - first) * fps + 1e-6)) + 1;
+  const std::string out = "/tmp/berm_sim_rostest_frames";
+  std::system(("rm -rf " + out).c_str());
+  const std::string cmd = std::string(BERM_SIM_CLI) + " render-bag " + bag + " --out " + out +
+                          " --fps 20 --size 320x180 --camera side";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string text;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, p)) text += buf;
+  ASSERT_EQ(::pclose(p), 0) << text;
+  EXPECT_NE(text.find("\"frames\": " + std::to_string(expect) + ","), std::string::npos) << text << " expected " << expect;
+  int files = 0;
+  for (int i = 0; i < expect + 5; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%05d.png", i);
+    if (FILE* f = std::fopen((out + name).c_str(), "rb")) {
+      ++files;
+      std::fclose(f);
+    }
+  }
+  EXPECT_EQ(files, expect);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {

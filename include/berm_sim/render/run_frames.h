@@ -32,6 +32,35 @@ void validate(const RunRenderOptions& o);
 /// The names camera presets accept.
 const std::vector<std::string>& cameraPresets();
 
+/// A visual of a URDF link: its mesh (loaded, or a tessellated box,
+/// cylinder or sphere), its pose in the link frame and its colour.
+struct LinkVisual {
+  std::string link;
+  std::shared_ptr<const TriMesh> mesh;
+  Pose origin;
+  Vec3 colour;
+};
+/// Every <visual> of every link of `model`. Throws AssetError for a mesh
+/// that does not load.
+std::vector<LinkVisual> loadLinkVisuals(const RobotModel& model);
+
+/// A preset camera ("side", "oblique", "top", "behind", "follow") for a truck
+/// whose chassis is at `chassis` moving at `velocity` (berm frame). Throws
+/// std::invalid_argument for another name.
+Camera presetCamera(const std::string& preset, const Vec3& chassis, const Vec3& velocity, int width, int height);
+
+/// The particle colour of RunRenderOptions::colour_by: the value's share of
+/// the ramp's top (colour_max or its default; r_max for radius).
+double colourTop(const RunRenderOptions& o, double r_max);
+
+/// The berm outline and criteria lines of a geometry.
+void addBermLines(RenderScene& s, const BermGeometry& g, const CriteriaLines& lines);
+
+/// Assembles <dir>/frame_%05d.png into <dir>/run.mp4 (H.264) with Debian's
+/// ffmpeg when it is installed; returns the video's path or why there is
+/// none (the frames are kept either way).
+std::string assembleVideo(const std::string& dir, double fps);
+
 /// The scene builder of one run: loads the truck's visual meshes once.
 class RunScene {
  public:
