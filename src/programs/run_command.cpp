@@ -51,7 +51,10 @@ const char* kRunUsage =
     "  --render           render the run (OSMesa): <out>/frames/frame_NNNNN.png, the key\n"
     "                     frames key_before_contact.png, key_max_climb.png, key_final.png,\n"
     "                     and run.mp4 when ffmpeg is installed\n"
-    "  --camera C         side, oblique, top, behind, follow (default oblique)\n"
+    "  --camera C         side, oblique, top, behind, follow, free (default oblique)\n"
+    "  --eye X,Y,Z, --target X,Y,Z  the free camera's position and aim (berm frame, m)\n"
+    "  --fov DEG          vertical field of view (default 40)\n"
+    "  --samples N        anti-aliasing samples per pixel (default 4; 1: none)\n"
     "  --fps F            frames per simulated second (default 25)\n"
     "  --size WxH         frame size in pixels (default 1280x720)\n"
     "  --colour-by C      particle colours: speed (0-3 m/s), radius, displacement (0-0.5 m)\n"
@@ -112,6 +115,14 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
     o.ro.height = h;
   }
   else if (n == "colour-by" || n == "color-by") o.ro.colour_by = v;
+  else if (n == "fov") o.ro.fov_deg = number();
+  else if (n == "samples") o.ro.samples = static_cast<int>(number());
+  else if (n == "eye" || n == "target") {
+    double x, y, z;
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3) usageError("--" + n + " must be X,Y,Z");
+    (n == "eye" ? o.ro.eye : o.ro.target) = Vec3(x, y, z);
+  }
   else usageError("unknown option '--" + name + "'");
 }
 

@@ -84,7 +84,10 @@ void validate(const RunRenderOptions& o) {
   if (o.colour_by != "speed" && o.colour_by != "radius" && o.colour_by != "displacement")
     throw std::invalid_argument("render: colour by speed, radius or displacement, got '" + o.colour_by + "'");
   if (std::find(cameraPresets().begin(), cameraPresets().end(), o.camera) == cameraPresets().end())
-    throw std::invalid_argument("render: camera must be side, oblique, top, behind or follow, got '" + o.camera + "'");
+    throw std::invalid_argument("render: camera must be side, oblique, top, behind, follow or free, got '" + o.camera + "'");
+  if (!(o.fov_deg >= 5.0 && o.fov_deg <= 150.0)) throw std::invalid_argument("render: the field of view must be 5-150 deg");
+  if (!o.eye.allFinite() || !o.target.allFinite() || (o.eye - o.target).norm() < 1e-3)
+    throw std::invalid_argument("render: the free camera needs finite, distinct eye and target");
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
     throw std::invalid_argument("render: width and height must be 16-8192 pixels");
   if (o.samples < 1 || o.samples > 16) throw std::invalid_argument("render: samples must be 1-16");
@@ -93,7 +96,7 @@ void validate(const RunRenderOptions& o) {
 }
 
 const std::vector<std::string>& cameraPresets() {
-  static const std::vector<std::string> p{"side", "oblique", "top", "behind", "follow"};
+  static const std::vector<std::string> p{"side", "oblique", "top", "behind", "follow", "free"};
   return p;
 }
 
@@ -265,7 +268,17 @@ FrameRecorder::~FrameRecorder() = default;
 
 Image FrameRecorder::renderNow(const ScenarioRun& run) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Camera cam = scene_.camera(run, o_.camera, o_.width, o_.height);
+  Camera cam;
+  if (o_.camera == "free") {
+    cam.eye = o_.eye;
+    cam.target = o_.target;
+    cam.width = o_.width;
+    cam.height = o_.height;
+    if (std::abs((o_.target - o_.eye).normalized().z()) > 0.999) cam.up = Vec3::UnitY();
+  } else {
+    cam = scene_.camera(run, o_.camera, o_.width, o_.height);
+  }
+  cam.fov_y_deg = o_.fov_deg;
   Image img = renderer_.render(scene_.build(run, o_), cam);
   drawOverlay(img, run);
   render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,13 +1,17 @@
-// The OSMesa renderer (issue #7, tests 1 and 3, and a mesh silhouette check):
+// The OSMesa renderer (issue #7, tests 1, 2 and 3, a box silhouette, overlay text):
 // a known sphere's centre and background colours and its projected radius
 // against the pinhole model, identical images for the same state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
+#include "berm_sim/core/world.h"
 #include "berm_sim/render/overlay.h"
 #include "berm_sim/render/renderer.h"
+#include "berm_sim/render/run_frames.h"
+#include "berm_sim/study/truck_scene.h"
 
 namespace berm_sim {
 namespace {
@@ -156,6 +160,68 @@ TEST(Render, OverlayTextDrawsInsideItsBox) {
   EXPECT_GT(lit, 50);
   EXPECT_EQ(outside, 0);
   EXPECT_THROW(TextOverlay(20, "/nonexistent/font.ttf"), RenderError);
+}
+
+}  // namespace
+}  // namespace berm_sim
+
+namespace berm_sim {
+namespace {
+
+// Issue #7, test 2: the truck, drawn from its URDF visuals at the link
+// frames, lies inside the projected bounding box of its bodies' collision
+// shapes (computed by the physics, independently of the visuals and of the
+// link frames).
+TEST(Render, TruckSilhouetteInsideTheProjectedBoundsOfItsLinks) {
+  TruckSceneOptions so;
+  so.world = truckWorldSettings();
+  TruckScene sc = makeTruckScene(so);
+  RenderScene scene;
+  scene.terrain = false;
+  scene.background = Vec3(0, 0, 0);
+  const std::vector<std::string>& links = sc.truck.links();
+  for (const LinkVisual& v : loadLinkVisuals(sc.model)) {
+    const std::size_t i = static_cast<std::size_t>(std::find(links.begin(), links.end(), v.link) - links.begin());
+    ASSERT_LT(i, links.size()) << v.link;
+    scene.meshes.push_back({v.mesh, sc.truck.linkPose(*sc.world, i) * v.origin, Vec3(1, 1, 1)});
+  }
+  ASSERT_GE(scene.meshes.size(), 10u);
+  Aabb box;
+  for (std::uint32_t b : sc.truck.bodies()) {
+    const Body& body = sc.world->body(b);
+    for (std::uint32_t si : body.shapes) {
+      const Shape& s = sc.world->shapes()[si];
+      box.grow(shapeBounds(s, body.pose * s.local));
+    }
+  }
+  const Vec3 c = 0.5 * (box.lo + box.hi);
+  Camera cam;
+  cam.width = 480;
+  cam.height = 320;
+  cam.eye = c + Vec3(-22, -26, 12);
+  cam.target = c;
+  Renderer r(cam.width, cam.height, 1);
+  const Image img = r.render(scene, cam);
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 p(k & 1 ? box.hi.x() : box.lo.x(), k & 2 ? box.hi.y() : box.lo.y(), k & 4 ? box.hi.z() : box.lo.z());
+    double x, y;
+    ASSERT_TRUE(cam.project(p, x, y));
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  int drawn = 0, outside = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (isBackground(img.at(x, y), scene.background)) continue;
+      ++drawn;
+      if (x + 0.5 < x0 - 2 || x + 0.5 > x1 + 2 || y + 0.5 < y0 - 2 || y + 0.5 > y1 + 2) ++outside;
+    }
+  // The truck fills a good part of its box and does not leave it.
+  EXPECT_GT(drawn, 0.2 * (x1 - x0) * (y1 - y0));
+  EXPECT_EQ(outside, 0);
 }
 
 }  // namespace

@@ -19,7 +19,9 @@ namespace berm_sim {
 struct RunRenderOptions {
   std::string colour_by = "speed";  // speed, radius, displacement
   double colour_max = 0.0;          // top of the colour ramp; 0: 3 m/s, the largest radius, 0.5 m
-  std::string camera = "oblique";   // side, oblique, top, behind, follow
+  std::string camera = "oblique";   // side, oblique, top, behind, follow, free
+  Vec3 eye = Vec3(-30, -20, 12), target = Vec3(0, 15, 1);  // the free camera (world)
+  double fov_deg = 40.0;            // vertical field of view (every camera)
   int width = 1280, height = 720, samples = 4;
   double fps = 25.0;                // frames per simulated second
   bool video = true;                // assemble frames into run.mp4 when ffmpeg exists
