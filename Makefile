@@ -26,7 +26,7 @@ build: configure
 # through the ROS node, recording a bag; ARGS adds roslaunch args (name:=value).
 demo: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_node berm_sim
-	$(ROS) roslaunch berm_sim scenario.launch exit_when_done:=true record:=true threads:=$(JOBS) $(ARGS)
+	$(ROS) roslaunch berm_sim scenario.launch exit_when_done:=true record:=true render:=true threads:=$(JOBS) $(ARGS)
 
 core-demo: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_core_demo
