@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <string>
+
+#include "berm_sim/assets/yaml_util.h"
 
 namespace berm_sim::cli {
 
@@ -21,6 +24,53 @@ inline double parseNumber(const std::string& opt, const std::string& text, const
   const double v = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || *end != '\0' || !std::isfinite(v)) usageError(opt + ": not a number: '" + text + "'", usage);
   return v;
+}
+
+/// Parses `berm_sim <command> [--file F] [--name value | --flag]...`: first
+/// the YAML map of --file (a list value joined with commas), then the
+/// command line, which overrides it. `set(name, value)` takes each option
+/// (a flag named in `flags` gets "true"). Returns false when -h/--help
+/// printed the usage (the caller returns 0).
+template <class Set>
+bool parseOptions(int argc, char** argv, const char* usage, std::initializer_list<const char*> flags, Set set) {
+  auto isFlag = [&](const std::string& n) {
+    for (const char* f : flags)
+      if (n == f) return true;
+    return false;
+  };
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(usage, stdout);
+      return false;
+    }
+    if (a != "--file") continue;
+    if (i + 1 >= argc) usageError("--file needs a value", usage);
+    const YamlNode y = YamlNode::loadFile(argv[i + 1]);
+    for (const std::string& k : y.keys()) {
+      const YamlNode v = y.child(k);
+      std::string text;
+      if (v.isSequence()) {
+        for (const YamlNode& item : v.items()) text += (text.empty() ? "" : ",") + item.asString();
+      } else {
+        text = v.asString();
+      }
+      set(k, text);
+    }
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'", usage);
+    const std::string name = a.substr(2);
+    if (isFlag(name)) {
+      set(name, "true");
+      continue;
+    }
+    if (i + 1 >= argc) usageError(a + " needs a value", usage);
+    const std::string v = argv[++i];
+    if (name != "file") set(name, v);
+  }
+  return true;
 }
 
 }  // namespace berm_sim::cli

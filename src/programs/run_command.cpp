@@ -161,31 +161,9 @@ void check(const RunOptions& o) {
 int runCommand(int argc, char** argv) {
   RunOptions o;
   // A --file is read first, so that the command line overrides it.
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kRunUsage, stdout);
-      return 0;
-    }
-    if (a == "--file") {
-      if (i + 1 >= argc) usageError("--file needs a value");
-      const YamlNode y = YamlNode::loadFile(argv[i + 1]);
-      for (const std::string& k : y.keys()) setOption(o, k, y.child(k).asString());
-    }
-  }
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'");
-    const std::string name = a.substr(2);
-    if (name == "json" || name == "render") {
-      setOption(o, name, "true");
-      continue;
-    }
-    if (i + 1 >= argc) usageError(a + " needs a value");
-    const std::string v = argv[++i];
-    if (name == "file") continue;
-    setOption(o, name, v);
-  }
+  if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render"},
+                         [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
+    return 0;
   check(o);
 
   ScenarioSpec s = studyScenarioSpec(o.scenario == "back-analysis" ? "S1" : o.scenario, o.berm, o.height, o.speed,

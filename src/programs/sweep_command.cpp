@@ -9,7 +9,6 @@
 #include <thread>
 #include <vector>
 
-#include "berm_sim/assets/yaml_util.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/sweep.h"
 #include "cli.h"
@@ -179,40 +178,9 @@ void printStatus(const SweepStatus& st) {
 
 int sweepCommand(int argc, char** argv) {
   SweepOptions o;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kSweepUsage, stdout);
-      return 0;
-    }
-    if (a == "--file") {
-      if (i + 1 >= argc) usageError("--file needs a value");
-      const YamlNode y = YamlNode::loadFile(argv[i + 1]);
-      for (const std::string& k : y.keys()) {
-        const YamlNode v = y.child(k);
-        std::string text;
-        if (v.isSequence()) {
-          for (const YamlNode& item : v.items()) text += (text.empty() ? "" : ",") + item.asString();
-        } else {
-          text = v.asString();
-        }
-        setOption(o, k, text);
-      }
-    }
-  }
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'");
-    const std::string name = a.substr(2);
-    if (name == "all-speeds" || name == "retry-failed" || name == "no-charts" || name == "dry-run") {
-      setOption(o, name, "true");
-      continue;
-    }
-    if (i + 1 >= argc) usageError(a + " needs a value");
-    const std::string v = argv[++i];
-    if (name == "file") continue;
-    setOption(o, name, v);
-  }
+  if (!cli::parseOptions(argc, argv, kSweepUsage, {"all-speeds", "retry-failed", "no-charts", "dry-run"},
+                         [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
+    return 0;
   SweepSpec& s = o.spec;
   if (s.out_dir.empty()) s.out_dir = "sweeps/" + s.resolution;
   if (!o.jobs_set) {
