@@ -845,7 +845,9 @@ void World::storeImpulses() {
 
 void World::checkState() {
   const double vmax2 = settings_.max_speed * settings_.max_speed;
+  double mass = 0.0;  // for the energy floor below
   for (std::size_t i = 0; i < particles_.size(); ++i) {
+    mass += particles_.mass(i);
     if (!particles_.x[i].allFinite() || !particles_.v[i].allFinite() || !particles_.w[i].allFinite()) {
       throw NumericalBlowUp(step_count_, "particle " + std::to_string(i) + " has a non-finite state");
     }
@@ -868,8 +870,6 @@ void World::checkState() {
   // scales with the scene: 50 times what gravity gives all the mass in one
   // step from rest, 0.5 M (g h)^2, so that a large heap released from rest
   // (a 4 m berm: ~900 t, ~1 kJ after the first step) is not taken for one.
-  double mass = 0.0;
-  for (std::size_t i = 0; i < particles_.size(); ++i) mass += particles_.mass(i);
   for (const Body& b : bodies_)
     if (b.dynamic() && !b.shaft) mass += b.mass;
   const double gh = settings_.gravity.norm() * settings_.h;

@@ -252,12 +252,9 @@ void FrameRecorder::drawOverlay(Image& img, const ScenarioRun& run) const {
   const std::string unit = o_.colour_by == "speed" ? "speed (m/s)"
                            : o_.colour_by == "radius" ? "radius (m)"
                                                       : "displacement (m)";
-  double top = o_.colour_max;
-  if (top <= 0.0) {
-    top = o_.colour_by == "speed" ? 3.0 : o_.colour_by == "displacement" ? 0.5 : 0.0;
-    if (o_.colour_by == "radius")
-      for (double rr : w.particles().radius) top = std::max(top, rr);
-  }
+  double r_max = 0.0;
+  for (double rr : w.particles().radius) r_max = std::max(r_max, rr);
+  const double top = colourTop(o_, r_max);
   char hi[32];
   std::snprintf(hi, sizeof hi, "%.2g", top);
   const int bh = img.height / 3, bw = std::max(8, px);

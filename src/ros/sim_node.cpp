@@ -28,6 +28,16 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
 
+/// The renderer's options from the node's parameters.
+RunRenderOptions renderOptions(const NodeParams& p) {
+  RunRenderOptions ro;
+  ro.camera = p.camera;
+  ro.fps = p.render_fps;
+  ro.width = p.render_width;
+  ro.height = p.render_height;
+  return ro;
+}
+
 /// Checks the parameters a run is built from; the message names the parameter.
 void validateParams(const NodeParams& p) {
   require(p.scenario == "S1" || p.scenario == "S2" || p.scenario == "S3" || p.scenario == "S4",
@@ -48,13 +58,8 @@ void validateParams(const NodeParams& p) {
   require(p.particles_rate > 0.0 && p.particles_rate <= 100.0, "~particles_rate must be in (0, 100] Hz");
   require(p.record_particle_decimation >= 1, "~record_particle_decimation must be at least 1");
   if (!p.berm_file.empty()) require(fileExists(p.berm_file), "~berm_file: no such file '" + p.berm_file + "'");
-  RunRenderOptions ro;
-  ro.camera = p.camera;
-  ro.fps = p.render_fps;
-  ro.width = p.render_width;
-  ro.height = p.render_height;
   try {
-    validate(ro);
+    validate(renderOptions(p));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("~camera/~render_fps/~render_width/~render_height: ") + e.what());
   }
@@ -168,11 +173,7 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
   run_ = std::make_unique<ScenarioRun>(spec);
   spec_ = spec;
   if (p_.render) {
-    RunRenderOptions ro;
-    ro.camera = p_.camera;
-    ro.fps = p_.render_fps;
-    ro.width = p_.render_width;
-    ro.height = p_.render_height;
+    const RunRenderOptions ro = renderOptions(p_);
     const std::string dir = p_.out_dir + "/" + spec.scenario + "_" + std::to_string(runs_started_) + "_frames";
     recorder_ = std::make_unique<FrameRecorder>(dir, *run_, ro);
     recorder_->on_frame = [this](const Image& img, const Camera& cam) {
