@@ -179,5 +179,9 @@ if(BUILD_TESTING)
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
     set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
+    # A sweep as Slurm job arrays on a single-node Slurm the test starts itself.
+    add_test(NAME cluster.slurm_sweep
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cluster/slurm_sweep.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(cluster.slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
 endif()

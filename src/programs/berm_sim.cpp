@@ -4,6 +4,7 @@
 //                     [berm-relax] [tilt-box] [options]
 //   berm_sim run [options]                      (run_command.cpp)
 //   berm_sim sweep [options]                    (sweep_command.cpp)
+//   berm_sim sweep-task LIST [INDEX]            (sweep_command.cpp)
 //
 // Prints one JSON object per validation on stdout; progress goes to stderr.
 // Exit status: 0 all checks passed, 1 a check failed, 2 bad usage, 3 an
@@ -42,6 +43,7 @@ const char* kUsage =
     "       berm_sim render-bag BAG --out DIR   (frames of a recorded run; --help)\n"
     "       berm_sim sweep [options]    (speed sweeps, critical velocities, design charts;\n"
     "                                    berm_sim sweep --help)\n"
+    "       berm_sim sweep-task LIST [I]  (one array task of a Slurm sweep; --help)\n"
     "\n"
     "Validations (default: the four truck validations; the rock ones are named):\n"
     "  truck-static   static weight distribution on flat terrain, empty and loaded\n"
@@ -561,6 +563,7 @@ int main(int argc, char** argv) {
     if (cmd == "validate") return validate(argc, argv);
     if (cmd == "run") return runCommand(argc, argv);
     if (cmd == "sweep") return sweepCommand(argc, argv);
+    if (cmd == "sweep-task") return sweepTaskCommand(argc, argv);
 #ifdef BERM_SIM_WITH_ROSBAG
     if (cmd == "render-bag") return renderBagCommand(argc, argv);
 #else
@@ -570,7 +573,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    usageError("unknown command '" + cmd + "' (validate, run, sweep, render-bag)");
+    usageError("unknown command '" + cmd + "' (validate, run, sweep, sweep-task, render-bag)");
   } catch (const berm_sim::AssetError& e) {
     std::fprintf(stderr, "berm_sim: %s\n", e.what());
     return 3;

@@ -9,6 +9,9 @@ int runCommand(int argc, char** argv);
 /// `berm_sim sweep ...`: speed sweeps, critical velocities, design charts (sweep_command.cpp).
 int sweepCommand(int argc, char** argv);
 
+/// `berm_sim sweep-task LIST [INDEX]`: one array task of a Slurm sweep (sweep_command.cpp).
+int sweepTaskCommand(int argc, char** argv);
+
 /// `berm_sim render-bag ...`: frames from a bag the node recorded (render_bag_command.cpp; catkin builds only).
 int renderBagCommand(int argc, char** argv);
 

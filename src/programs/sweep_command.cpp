@@ -1,16 +1,20 @@
 // `berm_sim sweep`: speed sweeps, critical velocities and design charts
 // (sweep.h). See README.md, "berm_sim sweep".
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
+#include "berm_sim/assets/asset_error.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/sweep.h"
+#include "berm_sim/study/sweep_slurm.h"
 #include "cli.h"
 #include "commands.h"
 
@@ -50,15 +54,39 @@ const char* kSweepUsage =
     "  --progress-interval S  seconds between progress lines (default 30)\n"
     "  -h, --help         this text\n"
     "\n"
+    "On a Slurm cluster (README.md, \"Running the design study on a cluster\"):\n"
+    "  --backend B        local (default: threads on this machine) or slurm: write\n"
+    "                     job-array batch scripts (a berm array, then a run array\n"
+    "                     after it) and submit them with sbatch; only runs without\n"
+    "                     a result (and not queued) are submitted; all speeds run\n"
+    "  --cpus-per-task N  per array task (default: --threads)\n"
+    "  --mem M            per array task, as sbatch --mem (default 4G)\n"
+    "  --time T           per array task, as sbatch --time (default 04:00:00)\n"
+    "  --partition P      (default: the cluster's default partition)\n"
+    "  --account A        (default: none)\n"
+    "  --max-running N    array tasks running at once, at most (default: no limit)\n"
+    "  --sbatch-arg ARG   one more sbatch option, e.g. --sbatch-arg --qos=long\n"
+    "                     (repeatable)\n"
+    "  --wait             after submitting, wait until the tasks have ended, then\n"
+    "                     collect (polls every --progress-interval seconds)\n"
+    "  --collect          gather the results in --out (every submission, and local\n"
+    "                     runs) into the tables and charts, and report the tasks\n"
+    "                     still queued and those that failed, with their logs\n"
+    "\n"
     "Writes into DIR: sweep.json, berms/, runs/<config>_<v>kmh/{result.json,\n"
-    "timeseries.csv}, results.csv, critical_velocities.csv and charts/design_*.{png,svg}.\n"
-    "Exit status: 0 all runs finished, 1 some runs failed (listed at the end),\n"
-    "2 bad usage, 3 a rejected file.\n";
+    "timeseries.csv}, results.csv, critical_velocities.csv and charts/design_*.{png,svg};\n"
+    "with slurm also slurm/submissions/<n>/ (task lists, batch scripts, jobs.txt, logs/).\n"
+    "Exit status: 0 all runs finished (or submitted), 1 some runs failed (listed at\n"
+    "the end), 2 bad usage, 3 a rejected file, 4 (--collect) some runs are still\n"
+    "queued or running, 5 sbatch or squeue failed.\n";
 
 [[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kSweepUsage); }
 
 struct SweepOptions {
   SweepSpec spec;
+  SlurmOptions slurm;
+  std::string backend = "local";
+  bool collect = false, wait = false;
   bool no_charts = false, dry_run = false, jobs_set = false;
   double progress_interval = 30.0;
 };
@@ -145,6 +173,26 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
   else if (n == "progress-interval") {
     o.progress_interval = cli::parseNumber(opt, v, kSweepUsage);
     if (!(o.progress_interval >= 1.0)) usageError("--progress-interval must be at least 1 s");
+  } else if (n == "backend") {
+    if (v != "local" && v != "slurm") usageError("--backend must be local or slurm, got '" + v + "'");
+    o.backend = v;
+  } else if (n == "collect") o.collect = flag();
+  else if (n == "wait") o.wait = flag();
+  else if (n == "cpus-per-task") o.slurm.cpus_per_task = static_cast<int>(wholeNumber(opt, v, 1, 1024));
+  else if (n == "mem") o.slurm.mem = v;
+  else if (n == "time") o.slurm.time = v;
+  else if (n == "partition") o.slurm.partition = v;
+  else if (n == "account") o.slurm.account = v;
+  else if (n == "max-running") o.slurm.max_running = static_cast<int>(wholeNumber(opt, v, 0, 100000));
+  else if (n == "sbatch-arg" || n == "sbatch-args") {
+    // From --file a list arrives joined with commas: split before each option.
+    std::size_t b = 0;
+    while (b < v.size()) {
+      std::size_t e = v.find(",-", b);
+      if (e == std::string::npos) e = v.size();
+      o.slurm.sbatch_args.push_back(v.substr(b, e - b));
+      b = e + 1;
+    }
   } else usageError("unknown option '--" + name + "'");
 }
 
@@ -174,15 +222,140 @@ void printStatus(const SweepStatus& st) {
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 
+void printCritical(const std::vector<CriticalRow>& rows, const std::string& out_dir) {
+  std::printf("%-18s %-4s %14s  %s\n", "configuration", "crit", "v_c (km/h)", "bracket");
+  for (const CriticalRow& r : rows) {
+    char v[64], br[96];
+    if (r.cv.kind == CriticalVelocity::Kind::Interpolated) {
+      std::snprintf(v, sizeof v, "%.1f", r.cv.kmh);
+      std::snprintf(br, sizeof br, "between %g and %g", r.cv.lo_kmh, r.cv.hi_kmh);
+    } else if (r.cv.kind == CriticalVelocity::Kind::BelowRange) {
+      std::snprintf(v, sizeof v, "< %g", r.cv.kmh);
+      std::snprintf(br, sizeof br, "passes at the lowest speed");
+    } else {
+      std::snprintf(v, sizeof v, "> %g", r.cv.kmh);
+      std::snprintf(br, sizeof br, "above the maximum modelled speed");
+    }
+    std::printf("%-18s %-4s %14s  %s (%zu runs)\n", r.config.key().c_str(), r.criterion.c_str(), v, br, r.runs);
+  }
+  std::printf("tables: %s/critical_velocities.csv, %s/results.csv\n", out_dir.c_str(), out_dir.c_str());
+}
+
+void drawCharts(const std::string& out_dir) {
+  std::string script;
+  try {
+    script = packageFile("scripts/design_charts", "the design chart script");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "berm_sim sweep: no charts: %s\n", e.what());
+    return;
+  }
+  const std::string cmd = "PATH=/usr/bin:$PATH python3 '" + script + "' '" + out_dir + "'";
+  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "berm_sim sweep: the design charts failed; run: %s\n", cmd.c_str());
+}
+
+/// The last lines of a log file, indented.
+void printLogTail(const std::string& file, int lines) {
+  std::FILE* f = std::fopen(file.c_str(), "r");
+  if (!f) {
+    std::fprintf(stderr, "    (no log: %s)\n", file.c_str());
+    return;
+  }
+  std::vector<std::string> tail;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, f)) {
+    tail.emplace_back(buf);
+    if (static_cast<int>(tail.size()) > lines) tail.erase(tail.begin());
+  }
+  std::fclose(f);
+  for (const std::string& l : tail) std::fprintf(stderr, "    | %s%s", l.c_str(), l.back() == '\n' ? "" : "\n");
+}
+
+/// --collect: the tables and charts of what has finished; the exit status.
+int collect(const SweepOptions& o) {
+  const std::string& dir = o.spec.out_dir;
+  const SweepCollection c = collectSweep(dir);
+  std::fprintf(stderr, "berm_sim sweep: collected %zu finished runs in %s (%zu submitted to Slurm), %zu queued or running, %zu failed\n",
+               c.runs.size(), dir.c_str(), c.submitted, c.in_flight.size(), c.failures.size());
+  printCritical(c.critical, dir);
+  if (!o.no_charts && !c.critical.empty()) drawCharts(dir);
+  for (const std::string& f : c.in_flight) std::fprintf(stderr, "berm_sim sweep: not finished yet: %s\n", f.c_str());
+  for (const SweepTaskFailure& f : c.failures) {
+    std::fprintf(stderr, "berm_sim sweep: failed: %s: %s\n  log: %s\n", f.task.c_str(), f.message.c_str(), f.log.c_str());
+    printLogTail(f.log, 5);
+  }
+  if (!c.failures.empty())
+    std::fprintf(stderr, "berm_sim sweep: to run the failed runs again: berm_sim sweep --backend slurm --retry-failed "
+                         "--out %s (with the options of the first submission)\n", dir.c_str());
+  if (!c.failures.empty()) return 1;
+  return c.in_flight.empty() ? 0 : 4;
+}
+
+std::string selfExecutable() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "";
+  buf[n] = '\0';
+  return buf;
+}
+
+int submit(SweepOptions& o) {
+  o.slurm.berm_sim = selfExecutable();
+  SlurmSubmission sub;
+  try {
+    sub = submitSlurmSweep(o.spec, o.slurm);
+  } catch (const std::invalid_argument& e) {
+    usageError(e.what());
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const AssetError*>(&e)) throw;
+    std::fprintf(stderr, "berm_sim sweep: %s\n", e.what());
+    return 5;
+  }
+  const std::string& dir = o.spec.out_dir;
+  std::fprintf(stderr, "berm_sim sweep: %zu runs finished already, %zu queued or running in earlier submissions, %zu failed earlier\n",
+               sub.finished, sub.in_flight, sub.failed_before.size());
+  for (const std::string& f : sub.failed_before)
+    std::fprintf(stderr, "berm_sim sweep: not resubmitted (failed before; --retry-failed submits it): %s\n", f.c_str());
+  if (sub.number == 0) {
+    std::fprintf(stderr, "berm_sim sweep: nothing to submit\n");
+  } else {
+    std::fprintf(stderr, "berm_sim sweep: submission %d: ", sub.number);
+    if (!sub.berm_tasks.empty()) std::fprintf(stderr, "%zu berm task(s) as job %s, then ", sub.berm_tasks.size(), sub.berm_job.c_str());
+    std::fprintf(stderr, "%zu run task(s) as job %s; scripts and logs in %s\n", sub.run_tasks.size(), sub.run_job.c_str(),
+                 sub.dir.c_str());
+  }
+  if (!o.wait) {
+    std::fprintf(stderr, "berm_sim sweep: when the tasks have ended: berm_sim sweep --collect --out %s\n", dir.c_str());
+    return 0;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (true) {
+    const SweepCollection c = collectSweep(dir);
+    if (c.in_flight.empty()) break;
+    std::size_t running = 0;
+    for (const std::string& f : c.in_flight) running += f.find(": RUNNING") != std::string::npos;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "berm_sim sweep: [%zu runs finished, %zu failed] %zu tasks queued or running (%zu running) | waiting %s\n",
+                 c.runs.size(), c.failures.size(), c.in_flight.size(), running, duration(el).c_str());
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.progress_interval));
+  }
+  return collect(o);
+}
+
 }  // namespace
 
 int sweepCommand(int argc, char** argv) {
   SweepOptions o;
-  if (!cli::parseOptions(argc, argv, kSweepUsage, {"all-speeds", "retry-failed", "no-charts", "dry-run"},
+  if (!cli::parseOptions(argc, argv, kSweepUsage,
+                         {"all-speeds", "retry-failed", "no-charts", "dry-run", "collect", "wait"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
     return 0;
   SweepSpec& s = o.spec;
   if (s.out_dir.empty()) s.out_dir = "sweeps/" + s.resolution;
+  if (o.collect) {
+    if (o.backend == "slurm" || o.wait || o.dry_run) usageError("--collect only reads the folder: no --backend slurm, --wait or --dry-run");
+    return collect(o);
+  }
+  if (o.backend == "local" && o.wait) usageError("--wait is for --backend slurm");
   if (!o.jobs_set) {
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     s.jobs = std::max(1, static_cast<int>(cores) / s.threads_per_run);
@@ -206,41 +379,39 @@ int sweepCommand(int argc, char** argv) {
     return 0;
   }
 
+  if (o.backend == "slurm") return submit(o);
+
   const SweepOutcome out = runSweep(s, SweepBackend(), printStatus, o.progress_interval);
   printStatus(out.status);
-
-  std::printf("%-18s %-4s %14s  %s\n", "configuration", "crit", "v_c (km/h)", "bracket");
-  for (const CriticalRow& r : out.critical) {
-    char v[64], br[96];
-    if (r.cv.kind == CriticalVelocity::Kind::Interpolated) {
-      std::snprintf(v, sizeof v, "%.1f", r.cv.kmh);
-      std::snprintf(br, sizeof br, "between %g and %g", r.cv.lo_kmh, r.cv.hi_kmh);
-    } else if (r.cv.kind == CriticalVelocity::Kind::BelowRange) {
-      std::snprintf(v, sizeof v, "< %g", r.cv.kmh);
-      std::snprintf(br, sizeof br, "passes at the lowest speed");
-    } else {
-      std::snprintf(v, sizeof v, "> %g", r.cv.kmh);
-      std::snprintf(br, sizeof br, "above the maximum modelled speed");
-    }
-    std::printf("%-18s %-4s %14s  %s (%zu runs)\n", r.config.key().c_str(), r.criterion.c_str(), v, br, r.runs);
-  }
-  std::printf("tables: %s/critical_velocities.csv, %s/results.csv\n", s.out_dir.c_str(), s.out_dir.c_str());
-
-  if (!o.no_charts && !out.critical.empty()) {
-    std::string script;
-    try {
-      script = packageFile("scripts/design_charts", "the design chart script");
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "berm_sim sweep: no charts: %s\n", e.what());
-    }
-    if (!script.empty()) {
-      const std::string cmd = "PATH=/usr/bin:$PATH python3 '" + script + "' '" + s.out_dir + "'";
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "berm_sim sweep: the design charts failed; run: %s\n", cmd.c_str());
-    }
-  }
+  printCritical(out.critical, s.out_dir);
+  if (!o.no_charts && !out.critical.empty()) drawCharts(s.out_dir);
   for (const std::string& f : out.failures) std::fprintf(stderr, "berm_sim sweep: failed: %s\n", f.c_str());
   return out.failures.empty() ? 0 : 1;
+}
+
+int sweepTaskCommand(int argc, char** argv) {
+  const char* usage =
+      "usage: berm_sim sweep-task TASK_LIST [INDEX]\n"
+      "\n"
+      "Does task INDEX (default: $SLURM_ARRAY_TASK_ID) of a task list that\n"
+      "`berm_sim sweep --backend slurm` wrote: generates a berm file or runs one run\n"
+      "into the sweep folder. The batch scripts run it; run it by hand to redo one task.\n"
+      "Exit status: 0 it gave a result, 1 it failed (error.txt), 2 bad usage, 3 a\n"
+      "rejected task list.\n";
+  if (argc >= 3 && (std::string(argv[2]) == "-h" || std::string(argv[2]) == "--help")) {
+    std::fputs(usage, stdout);
+    return 0;
+  }
+  if (argc < 3 || argc > 4) cli::usageError("sweep-task needs a task list and an index", usage);
+  std::string index = argc == 4 ? argv[3] : "";
+  if (index.empty()) {
+    const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
+    if (!env) cli::usageError("no INDEX and no SLURM_ARRAY_TASK_ID", usage);
+    index = env;
+  }
+  if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 9)
+    cli::usageError("INDEX must be a whole number, got '" + index + "'", usage);
+  return runSweepTask(argv[2], std::stol(index));
 }
 
 }  // namespace berm_sim

@@ -294,6 +294,58 @@ std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows) {
   return o.str();
 }
 
+std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend) {
+  ScenarioSpec s = sweepRunSpec(spec, c, 10.0);
+  s.berm_file.clear();
+  makeDirectories(spec.out_dir + "/berms");
+  return backend.make_berm(s, spec.out_dir + "/" + sweepBermFile(spec, c));
+}
+
+SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, double speed_kmh,
+                                const SweepBackend& backend, const std::function<void(double)>& on_time) {
+  ScenarioSpec s = sweepRunSpec(spec, c, speed_kmh);
+  if (on_time) s.progress = [&on_time](double t, double, double) { on_time(t); };
+  const std::string dir = spec.out_dir + "/" + sweepRunDir(c, speed_kmh);
+  const auto w0 = std::chrono::steady_clock::now();
+  SweepRunOutcome o;
+  try {
+    if (!fileExists(s.berm_file))
+      throw AssetError(s.berm_file, "", "the berm file does not exist (its berm was not generated, or its generation failed)");
+    const ScenarioResult res = backend.run(s);
+    writeScenarioOutputs(dir, res);
+    o.summary = runSummary(res);
+    o.ok = true;
+  } catch (const std::exception& e) {
+    o.error = e.what();
+    try {
+      makeDirectories(dir);
+      writeFileAtomically(dir + "/error.txt", o.error + "\n");
+    } catch (const std::exception&) {
+      // The failure is still reported by the caller.
+    }
+  }
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return o;
+}
+
+void claimSweepFolder(const SweepSpec& spec) {
+  validateSpec(spec);
+  claimFolder(spec);
+}
+
+SweepSpec readSweepFolder(const std::string& out_dir) {
+  const std::string file = out_dir + "/sweep.json";
+  if (!fileExists(file)) throw AssetError(file, "", "not a sweep folder (no sweep.json): check --out");
+  const YamlNode y = YamlNode::loadFile(file);
+  SweepSpec s;
+  s.out_dir = out_dir;
+  s.resolution = y.getString("resolution");
+  s.seed = static_cast<std::uint64_t>(std::stoull(y.getString("seed")));
+  s.max_time_s = y.getDouble("max_time_s");
+  s.length_m = y.getDouble("length_m");
+  return s;
+}
+
 namespace {
 
 /// The scheduler of runSweep: all state behind one mutex.
@@ -477,13 +529,10 @@ class SweepRunner {
   }
 
   void doBerm(Berm& b) {
-    ScenarioSpec s = sweepRunSpec(spec_, configs_[b.example], 10.0);
-    s.berm_file.clear();
-    const std::string file = spec_.out_dir + "/" + b.file;
     std::string error;
     std::size_t n = 0;
     try {
-      n = backend_.make_berm(s, file);
+      n = makeSweepBerm(spec_, configs_[b.example], backend_);
     } catch (const std::exception& e) {
       error = e.what();
     }
@@ -511,29 +560,13 @@ class SweepRunner {
   }
 
   void doRun(Run& r) {
-    ScenarioSpec s = sweepRunSpec(spec_, configs_[r.config], r.speed);
-    s.progress = [this, &r](double t, double, double) {
+    const SweepRunOutcome o = executeSweepRun(spec_, configs_[r.config], r.speed, backend_, [this, &r](double t) {
       std::lock_guard<std::mutex> lk(m_);
       r.sim_t = t;
-    };
-    const std::string dir = spec_.out_dir + "/" + r.dir;
-    const auto w0 = std::chrono::steady_clock::now();
-    std::string error;
-    SweepRunSummary summary;
-    try {
-      const ScenarioResult res = backend_.run(s);
-      writeScenarioOutputs(dir, res);
-      summary = runSummary(res);
-    } catch (const std::exception& e) {
-      error = e.what();
-      try {
-        makeDirectories(dir);
-        writeFileAtomically(dir + "/error.txt", error + "\n");
-      } catch (const std::exception&) {
-        // The failure is still reported below and in the outcome.
-      }
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    });
+    const std::string& error = o.error;
+    const SweepRunSummary& summary = o.summary;
+    const double wall = o.wall_s;
     std::lock_guard<std::mutex> lk(m_);
     const std::string name = r.dir.substr(5);
     if (error.empty()) {
@@ -631,8 +664,7 @@ class SweepRunner {
 
 SweepOutcome runSweep(const SweepSpec& spec, const SweepBackend& backend,
                       const std::function<void(const SweepStatus&)>& progress, double progress_interval_s) {
-  validateSpec(spec);
-  claimFolder(spec);
+  claimSweepFolder(spec);
   SweepRunner runner(spec, backend);
   runner.writeTables();
   return runner.run(progress, progress_interval_s);

@@ -138,6 +138,33 @@ struct SweepBackend {
   std::function<ScenarioResult(const ScenarioSpec&)> run = runScenario;
 };
 
+/// Generates the berm file of configuration `c` (out_dir/sweepBermFile) with
+/// backend.make_berm and returns its particle count; throws what it throws.
+std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend);
+
+/// What executeSweepRun did.
+struct SweepRunOutcome {
+  bool ok = false;
+  SweepRunSummary summary;  // when ok
+  std::string error;        // when not
+  double wall_s = 0.0;
+};
+
+/// Runs one run of a sweep and writes its folder (sweepRunDir): result.json
+/// and timeseries.csv, or error.txt with the message when it fails (a missing
+/// berm file is such a failure). `on_time` gets the simulated time as it runs.
+/// The same for a local sweep and for a Slurm array task (sweep_slurm.h).
+SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, double speed_kmh,
+                                const SweepBackend& backend, const std::function<void(double)>& on_time = {});
+
+/// Checks the spec and writes out_dir/sweep.json, or checks an existing one
+/// against it (std::invalid_argument, AssetError as runSweep).
+void claimSweepFolder(const SweepSpec& spec);
+/// A spec with the shared settings of the sweep folder (its sweep.json):
+/// resolution, seed, max_time_s, length_m; out_dir set. AssetError if out_dir
+/// is not a sweep folder.
+SweepSpec readSweepFolder(const std::string& out_dir);
+
 /// The state of a sweep, for progress reports.
 struct SweepStatus {
   std::size_t total = 0;      // runs of the sweep (before skipping)
