@@ -299,7 +299,6 @@ std::string selfExecutable() {
 }
 
 int submit(SweepOptions& o) {
-  o.slurm.berm_sim = selfExecutable();
   SlurmSubmission sub;
   try {
     sub = submitSlurmSweep(o.spec, o.slurm);
@@ -356,6 +355,14 @@ int sweepCommand(int argc, char** argv) {
     return collect(o);
   }
   if (o.backend == "local" && o.wait) usageError("--wait is for --backend slurm");
+  if (o.backend == "slurm") {
+    o.slurm.berm_sim = selfExecutable();
+    try {
+      validateSlurmOptions(o.slurm);
+    } catch (const std::invalid_argument& e) {
+      usageError(e.what());
+    }
+  }
   if (!o.jobs_set) {
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     s.jobs = std::max(1, static_cast<int>(cores) / s.threads_per_run);
@@ -368,8 +375,12 @@ int sweepCommand(int argc, char** argv) {
   }
   std::size_t total = 0;
   for (const SweepConfig& c : configs) total += sweepSpeeds(s, c.scenario).size();
-  std::fprintf(stderr, "berm_sim sweep: %zu configurations, %zu runs at most, resolution %s, %d job(s) x %d thread(s) -> %s\n",
-               configs.size(), total, s.resolution.c_str(), s.jobs, s.threads_per_run, s.out_dir.c_str());
+  if (o.backend == "slurm")
+    std::fprintf(stderr, "berm_sim sweep: %zu configurations, %zu runs, resolution %s, Slurm job arrays, %d thread(s) per run -> %s\n",
+                 configs.size(), total, s.resolution.c_str(), s.threads_per_run, s.out_dir.c_str());
+  else
+    std::fprintf(stderr, "berm_sim sweep: %zu configurations, %zu runs at most, resolution %s, %d job(s) x %d thread(s) -> %s\n",
+                 configs.size(), total, s.resolution.c_str(), s.jobs, s.threads_per_run, s.out_dir.c_str());
   if (o.dry_run) {
     for (const SweepConfig& c : configs) {
       std::printf("%s:", c.key().c_str());

@@ -115,7 +115,9 @@ std::string shellQuote(const std::string& s) {
 
 std::string absolute(const std::string& path) { return fs::absolute(fs::path(path)).lexically_normal().string(); }
 
-void validateOptions(const SlurmOptions& o) {
+}  // namespace
+
+void validateSlurmOptions(const SlurmOptions& o) {
   auto plain = [](const std::string& what, const std::string& v) {
     for (char c : v)
       if (std::isspace(static_cast<unsigned char>(c)) || c == '\'' || c == '"' || c == '\\')
@@ -141,13 +143,25 @@ void validateOptions(const SlurmOptions& o) {
     throw std::invalid_argument("the berm_sim program for the tasks must be an absolute path, got '" + o.berm_sim + "'");
 }
 
+namespace {
+
 // ---- task lists ----
+
+/// A double-quoted YAML scalar.
+std::string yamlQuote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
 
 std::string taskListYaml(const SweepSpec& spec, SweepTask::Kind kind, const std::vector<SweepTask>& tasks) {
   std::ostringstream o;
   o << "# berm_sim sweep task list, written by `berm_sim sweep --backend slurm`.\n"
     << "# Array task i does tasks[i]: berm_sim sweep-task <this file> i\n"
-    << "out_dir: \"" << spec.out_dir << "\"\n"
+    << "out_dir: " << yamlQuote(spec.out_dir) << "\n"
     << "threads: " << spec.threads_per_run << "\n"
     << "kind: " << (kind == SweepTask::Kind::Berm ? "berm" : "run") << "\n"
     << "tasks:\n";
@@ -337,7 +351,7 @@ std::string slurmBatchScript(const SlurmOptions& o, const std::string& job_name,
 
 SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& options, const CommandRunner& run) {
   SweepSpec spec = spec_in;
-  validateOptions(options);
+  validateSlurmOptions(options);
   claimSweepFolder(spec);
   spec.out_dir = absolute(spec.out_dir);
 
@@ -553,8 +567,9 @@ int runSweepTask(const std::string& task_file, long index, const SweepBackend& b
     std::printf("berm_sim sweep-task: %s failed: %s\n", name.c_str(), o.error.c_str());
     return 1;
   }
+  const SweepRunSummary& r = o.summary;
   std::printf("berm_sim sweep-task: %s: %s, stop position %.2f m, %.0f s\n", name.c_str(),
-              o.summary.passed_c1 ? "passed C1" : "held", o.summary.max_wheel_pos_m, o.wall_s);
+              r.c2_applies && r.passed_c2 ? "passed C2" : r.passed_c1 ? "passed C1" : "held", r.max_wheel_pos_m, o.wall_s);
   return 0;
 }
 

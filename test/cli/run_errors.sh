@@ -42,6 +42,17 @@ expect 2 "speeds must be in (0, 200]" -- sweep --speeds 10,250 --out s
 expect 2 "FROM:TO:STEP" -- sweep --speeds 30:10:5 --out s
 expect 2 "S3 angles must be in" -- sweep --angles 0 --out s
 expect 2 "unknown command" -- sprint
+# Slurm sweeps (issue #8): refused before anything is written or submitted.
+expect 2 "--backend must be local or slurm" -- sweep --backend pbs --out s
+expect 2 "--mem must be a size" -- sweep --backend slurm --mem "4 GB" --out s
+expect 2 "--time must be a time limit" -- sweep --backend slurm --time 2h --out s
+expect 2 "berm_sim sets --array itself" -- sweep --backend slurm --sbatch-arg --array=1-3 --out s
+expect 2 "--wait is for --backend slurm" -- sweep --wait --out s
+expect 2 "--collect only reads the folder" -- sweep --collect --backend slurm --out s
+expect 3 "not a sweep folder" -- sweep --collect --out s
+expect 2 "sweep-task needs a task list" -- sweep-task
+expect 3 "missing.tasks" -- sweep-task missing.tasks 0
+expect 2 "INDEX must be a whole number" -- sweep-task missing.tasks -1
 # A YAML file with a bad value is named.
 printf 'scenario: S2\nspeed_kmh: 500\n' > bad.yaml
 expect 2 "--speed-kmh must be in (0, 200]" -- run --file bad.yaml --out r

@@ -54,6 +54,10 @@ struct SlurmOptions {
   std::string berm_sim;           // the berm_sim program the tasks run (an absolute path)
 };
 
+/// std::invalid_argument naming the option that sbatch would not take (a
+/// --mem or --time it cannot parse, an --sbatch-arg berm_sim sets itself).
+void validateSlurmOptions(const SlurmOptions& options);
+
 /// One array task: generate a berm, or one run.
 struct SweepTask {
   enum class Kind { Berm, Run } kind = Kind::Run;

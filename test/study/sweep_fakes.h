@@ -1,0 +1,94 @@
+// Stand-ins for sweep tests (test_sweep.cpp, test_sweep_slurm.cpp): a
+// backend that writes marker berm files and returns a synthetic stopping
+// curve instead of simulating.
+#pragma once
+
+#include <dirent.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "berm_sim/assets/output_files.h"
+#include "berm_sim/core/world.h"
+#include "berm_sim/study/sweep.h"
+
+namespace berm_sim {
+namespace {
+
+std::string tempDir() {
+  char tmpl[] = "/tmp/berm_sim_sweep_XXXXXX";
+  const char* d = ::mkdtemp(tmpl);
+  if (!d) throw std::runtime_error("mkdtemp failed");
+  return d;
+}
+
+std::size_t countResults(const std::string& runs_dir) {
+  std::size_t n = 0;
+  DIR* d = ::opendir(runs_dir.c_str());
+  if (!d) return 0;
+  while (dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name != "." && name != ".." && fileExists(runs_dir + "/" + name + "/result.json")) ++n;
+  }
+  ::closedir(d);
+  return n;
+}
+
+/// Synthetic stopping curve: the front-most wheel stops at
+/// x = -3 + slope * v (berm frame), for every configuration.
+constexpr double kX0 = -3.0;
+double slope(const std::string& berm) { return berm == "Tri" ? 0.2 : 0.15; }
+
+ScenarioResult fakeResult(const ScenarioSpec& s) {
+  ScenarioResult r;
+  r.scenario = s.scenario;
+  r.berm = s.berm.type;
+  r.height_m = s.berm.height;
+  r.top_width_m = s.berm.top_width;
+  r.length_m = s.berm.length;
+  r.speed_kmh = s.speed_kmh;
+  r.angle_deg = s.angle_deg;
+  r.resolution = s.resolution;
+  r.particles = 1234;
+  r.lines = criteriaLines(s.berm, s.scenario);
+  r.criteria.max_wheel_pos_m = kX0 + slope(s.berm.type) * s.speed_kmh;
+  r.criteria.passed_c1 = r.criteria.max_wheel_pos_m >= r.lines.c1_x;
+  r.criteria.passed_c2 = r.lines.c2_applies && r.criteria.max_wheel_pos_m >= r.lines.c2_x;
+  r.stopped = !r.criteria.passed_c2;
+  r.end_reason = r.stopped ? "stopped" : "passed";
+  return r;
+}
+
+/// A backend that never simulates: the berm "file" is a marker, the run the
+/// synthetic curve. Counts its calls.
+struct FakeBackend {
+  std::atomic<int> berms{0}, runs{0};
+  int delay_ms = 0;
+  double fail_speed = -1.0;  // a run at this speed throws NumericalBlowUp
+  SweepBackend backend() {
+    SweepBackend b;
+    b.make_berm = [this](const ScenarioSpec& s, const std::string& file) {
+      ++berms;
+      // The spec it gets is the berm's, without a file to load.
+      if (!s.berm_file.empty()) throw std::logic_error("berm spec has a berm file");
+      writeFileAtomically(file, "fake berm " + s.berm.type + "\n");
+      return std::size_t(1234);
+    };
+    b.run = [this](const ScenarioSpec& s) {
+      if (!fileExists(s.berm_file)) throw std::logic_error("run started before its berm existed: " + s.berm_file);
+      ++runs;
+      if (delay_ms) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      if (s.speed_kmh == fail_speed) throw NumericalBlowUp(123, "fake blow-up at " + std::to_string(s.speed_kmh));
+      return fakeResult(s);
+    };
+    return b;
+  }
+};
+
+}  // namespace
+}  // namespace berm_sim
