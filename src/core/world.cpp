@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -149,18 +150,66 @@ void World::step() {
   stats_.wall_total_s = seconds(t0, Clock::now());
 }
 
+void World::updateSleep() {
+  const std::size_t np = particles_.size();
+  if (!(settings_.sleep_speed > 0.0)) {
+    asleep_.clear();
+    still_steps_.clear();
+    return;
+  }
+  asleep_.resize(np, 0);
+  still_steps_.resize(np, 0);
+  const double vs = settings_.sleep_speed, vs2 = vs * vs;
+  const int need = std::max(1, settings_.sleep_steps);
+  std::uint32_t sleeping = 0;
+  for (std::size_t i = 0; i < np; ++i) {
+    if (!(particles_.inv_mass[i] > 0.0)) {
+      asleep_[i] = 0;
+      continue;
+    }
+    const Vec3& x = particles_.x[i];
+    bool in_region = false;
+    for (const Aabb& r : wake_regions_)
+      if ((x.array() >= r.lo.array()).all() && (x.array() <= r.hi.array()).all()) {
+        in_region = true;
+        break;
+      }
+    if (in_region) {
+      asleep_[i] = 0;
+      still_steps_[i] = 0;
+      continue;
+    }
+    if (!asleep_[i]) {
+      const double r = particles_.radius[i];
+      const bool still = particles_.v[i].squaredNorm() < vs2 && particles_.w[i].squaredNorm() * r * r < vs2;
+      still_steps_[i] = still ? static_cast<std::uint16_t>(std::min<int>(still_steps_[i] + 1, 65535)) : 0;
+      if (still_steps_[i] >= need) {
+        asleep_[i] = 1;
+        particles_.v[i].setZero();
+        particles_.w[i].setZero();
+      }
+    }
+    sleeping += asleep_[i];
+  }
+  stats_.sleeping = sleeping;
+}
+
 void World::prepareBodies() {
   const std::size_t np = particles_.size(), nb = bodies_.size();
+  updateSleep();
   sb_.num_particles = static_cast<std::uint32_t>(np);
   sb_.m.resize(np + nb);
   sb_.inv_inertia_body.resize(nb);
   sb_.movable.resize(np + nb);
+  const bool any_asleep = stats_.sleeping > 0;
   for (std::size_t i = 0; i < np; ++i) {
     sb_.m[i].v = particles_.v[i];
     sb_.m[i].w = particles_.w[i];
-    sb_.m[i].inv_mass = particles_.inv_mass[i];
-    sb_.m[i].inv_inertia = particles_.inv_inertia[i];
-    sb_.movable[i] = particles_.inv_mass[i] > 0.0;
+    // A sleeping particle is fixed for this step.
+    const bool frozen = any_asleep && asleep_[i];
+    sb_.m[i].inv_mass = frozen ? 0.0 : particles_.inv_mass[i];
+    sb_.m[i].inv_inertia = frozen ? 0.0 : particles_.inv_inertia[i];
+    sb_.movable[i] = !frozen && particles_.inv_mass[i] > 0.0;
   }
   for (std::size_t b = 0; b < nb; ++b) {
     const Body& body = bodies_[b];
@@ -817,17 +866,42 @@ void World::integrate() {
 }
 
 void World::storeImpulses() {
+  // Contacts that were not solved because both sides are fixed by sleep keep
+  // their stored impulses (a key-ordered merge), so a pile that wakes starts
+  // warm instead of from zero (Wang, Servin & Berglund 2016).
+  const bool any_asleep = stats_.sleeping > 0;
+  auto keepFrozen = [&](const std::vector<StoredImpulse>& prev, auto frozen) {
+    kept_.clear();
+    if (!any_asleep) return;
+    for (const StoredImpulse& r : prev)
+      if (frozen(r.key)) kept_.push_back(r);
+  };
+  auto mergeKept = [&](std::vector<StoredImpulse>& list) {
+    if (kept_.empty()) return;
+    std::vector<StoredImpulse> merged;
+    merged.reserve(list.size() + kept_.size());
+    std::merge(list.begin(), list.end(), kept_.begin(), kept_.end(), std::back_inserter(merged),
+               [](const StoredImpulse& a, const StoredImpulse& b) { return a.key < b.key; });
+    list.swap(merged);
+  };
+  const std::size_t np = particles_.size();
+  auto fixedParticle = [&](std::uint64_t i) { return i < np && !sb_.movable[i]; };
+  keepFrozen(prev_pp_, [&](std::uint64_t k) { return fixedParticle(k >> 32) && fixedParticle((k >> 8) & 0xFFFFFFu); });
   prev_pp_.resize(num_pp_contacts_);
   for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
+  mergeKept(prev_pp_);
+  // Particle-shape contacts here are with static shapes only.
+  keepFrozen(prev_ps_, [&](std::uint64_t k) { return fixedParticle((k >> 8) & 0xFFFFFFFFu); });
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
   for (std::size_t i = 0; i < nps; ++i) {
     const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
     prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
+  mergeKept(prev_ps_);
   prev_body_.resize(body_contacts_.size());
   for (std::size_t i = 0; i < body_contacts_.size(); ++i) {
     const BodyContact& c = body_contacts_[i];

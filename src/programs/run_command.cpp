@@ -44,6 +44,9 @@ const char* kRunUsage =
     "  --save-berm FILE   save the generated berm for reuse (with --berm-file)\n"
     "  --clearance M      gap between the truck and the near toe at the start (0.5)\n"
     "  --max-time S       simulated time limit after the release (default 20)\n"
+    "  --sleep-speed V    let rock slower than V m/s for 50 ms, farther than the wake\n"
+    "                     margin from the truck, sleep (frozen; README \"Sleeping\"); 0: off\n"
+    "  --wake-margin M    rock within M m of the truck's bounds stays awake (default 3)\n"
     "  --seed N           berm sampling seed (default 1)\n"
     "  --threads N        solver threads (default 1)\n"
     "  --out DIR          output folder (default runs/<scenario>_<berm>_H<h>_<v>kmh_<res>)\n"
@@ -69,6 +72,7 @@ struct RunOptions {
   std::string scenario = "S2", berm = "tri", load = "loaded", resolution = "coarse";
   double height = 2.0, top_width = NAN, batter = 40.0, length = NAN, speed = 20.0, angle = NAN, skid = 0.5;
   double clearance = 0.5, max_time = 20.0;
+  double sleep_speed = 0.0, wake_margin = 3.0;
   std::string berm_file, save_berm, out;
   double seed = 1, threads = 1;
   bool json = false, render = false;
@@ -100,6 +104,8 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else if (n == "save-berm") o.save_berm = v;
   else if (n == "clearance") o.clearance = number();
   else if (n == "max-time") o.max_time = number();
+  else if (n == "sleep-speed") o.sleep_speed = number();
+  else if (n == "wake-margin") o.wake_margin = number();
   else if (n == "seed") o.seed = number();
   else if (n == "threads") o.threads = number();
   else if (n == "out") o.out = v;
@@ -142,6 +148,8 @@ void check(const RunOptions& o) {
   if (o.resolution != "coarse" && o.resolution != "full") usageError("--resolution must be coarse or full");
   if (!(o.clearance >= 0.0 && o.clearance <= 20.0)) usageError("--clearance must be in [0, 20] m");
   if (!(o.max_time > 0.0 && o.max_time <= 600.0)) usageError("--max-time must be in (0, 600] s");
+  if (!(o.sleep_speed >= 0.0 && o.sleep_speed <= 1.0)) usageError("--sleep-speed must be in [0, 1] m/s");
+  if (!(o.wake_margin >= 0.0 && o.wake_margin <= 100.0)) usageError("--wake-margin must be in [0, 100] m");
   if (o.seed < 0 || o.seed != std::floor(o.seed)) usageError("--seed must be a non-negative integer");
   if (o.threads < 1 || o.threads > 256 || o.threads != std::floor(o.threads)) usageError("--threads must be 1-256");
   if (!o.berm_file.empty() && !o.save_berm.empty()) usageError("--save-berm and --berm-file exclude each other");
@@ -179,6 +187,8 @@ int runCommand(int argc, char** argv) {
   s.save_berm_file = o.save_berm;
   s.clearance_m = o.clearance;
   s.max_time_s = o.max_time;
+  s.sleep_speed = o.sleep_speed;
+  s.wake_margin_m = o.wake_margin;
   s.seed = static_cast<std::uint64_t>(o.seed);
   s.threads = static_cast<int>(o.threads);
   char name[160];

@@ -247,6 +247,8 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   ws.tolerance = spec.tolerance;
   ws.threads = spec.threads;
   ws.solver = "hybrid";
+  ws.sleep_speed = spec.sleep_speed;
+  ws.sleep_steps = std::max(1, static_cast<int>(std::lround(0.05 / spec.h)));  // 50 ms still
   I.world = std::make_unique<World>(ws);
   World& world = *I.world;
   const MaterialsConfig mc = loadMaterials(materialsFile(spec));
@@ -373,6 +375,13 @@ bool ScenarioRun::step() {
   if (world.time() - I.t0 >= spec.max_time_s - 1e-12) {
     I.ended = true;
     return false;
+  }
+  if (spec.sleep_speed > 0.0) {
+    // Rock near the truck stays awake; the rest may sleep.
+    Aabb wake = truckBounds(world, *I.truck);
+    wake.lo.array() -= spec.wake_margin_m;
+    wake.hi.array() += spec.wake_margin_m;
+    world.setWakeRegions({wake});
   }
   world.step();
   ++res.steps;

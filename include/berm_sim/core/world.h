@@ -51,6 +51,7 @@ struct StepStats {
   std::uint32_t impacts = 0;
   std::uint32_t warm_started = 0;
   double max_penetration = 0.0;  // [m]
+  std::uint32_t sleeping = 0;    // frozen particles (Settings::sleep_speed)
   double kinetic_energy = 0.0;   // [J]
   double wall_collide_s = 0.0;  // contact generation [s]
   double wall_solve_s = 0.0;    // rows, impact stage, warm start and solve [s]
@@ -79,6 +80,15 @@ class World {
     std::string solver = "hybrid";    // "hybrid" or "pgs"
     double max_speed = 1e3;           // speeds above this are a blow-up [m/s]
     bool joints_disable_collision = true;  // bodies joined by a joint do not collide
+    /// Particle sleeping (a simple form of the adaptive model reduction of
+    /// Servin & Wang 2016): a particle outside every wake region whose speed
+    /// (and rim speed |w| r) stayed below sleep_speed [m/s] for sleep_steps
+    /// steps is frozen in place: zero velocity, fixed in the solver, and its
+    /// contacts with other frozen particles and static shapes are not solved
+    /// (their impulses are kept to warm-start them when it wakes). It wakes
+    /// when a wake region reaches it. 0 (the default): never.
+    double sleep_speed = 0.0;
+    int sleep_steps = 50;
   };
 
   World();
@@ -90,6 +100,12 @@ class World {
   const MaterialTable& materials() const { return materials_; }
   Particles& particles() { return particles_; }
   const Particles& particles() const { return particles_; }
+
+  /// Where particles are kept awake (Settings::sleep_speed): a particle whose
+  /// centre is inside one of these boxes never sleeps and wakes at once.
+  void setWakeRegions(std::vector<Aabb> regions) { wake_regions_ = std::move(regions); }
+  const std::vector<Aabb>& wakeRegions() const { return wake_regions_; }
+  bool particleAsleep(std::size_t i) const { return i < asleep_.size() && asleep_[i]; }
 
   /// Body 0 is the static world body (ground frame, joints to the world).
   std::uint32_t addBody(const Body& b);
@@ -206,6 +222,12 @@ class World {
     }
   };
   std::vector<StoredImpulse> prev_pp_, prev_ps_, prev_body_;  // sorted by key
+  std::vector<StoredImpulse> kept_;  // scratch of storeImpulses
+  // Sleeping (Settings::sleep_speed).
+  std::vector<Aabb> wake_regions_;
+  std::vector<std::uint8_t> asleep_;
+  std::vector<std::uint16_t> still_steps_;
+  void updateSleep();
   SolverProblem problem_;
   PgsSolver pgs_;
   HybridSolver hybrid_;

@@ -67,6 +67,10 @@ struct ScenarioSpec {
   double stop_speed_m_s = 0.1;
   double stop_hold_s = 0.5;
   double output_dt_s = 0.01;
+  /// Particle sleeping (World::Settings::sleep_speed [m/s]) outside the
+  /// truck's bounds grown by wake_margin_m on every side; 0: off.
+  double sleep_speed = 0.0;
+  double wake_margin_m = 3.0;
   double h = 1e-3;
   int iterations = 100;
   double tolerance = 1e-4;
