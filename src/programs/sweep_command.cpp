@@ -50,7 +50,8 @@ const char* kSweepUsage =
     "  --retry-failed     run again the runs an earlier sweep recorded as failed\n"
     "  --out DIR          sweep folder (default sweeps/<resolution>)\n"
     "  --no-charts        do not draw the design charts (scripts/design_charts)\n"
-    "  --dry-run          list the configurations and runs, run nothing\n"
+    "  --dry-run          list the configurations and runs, run nothing; with\n"
+    "                     --backend slurm also write the batch scripts, submit nothing\n"
     "  --progress-interval S  seconds between progress lines (default 30)\n"
     "  -h, --help         this text\n"
     "\n"
@@ -316,6 +317,10 @@ int submit(SweepOptions& o) {
     std::fprintf(stderr, "berm_sim sweep: not resubmitted (failed before; --retry-failed submits it): %s\n", f.c_str());
   if (sub.number == 0) {
     std::fprintf(stderr, "berm_sim sweep: nothing to submit\n");
+  } else if (o.slurm.dry_run) {
+    std::fprintf(stderr, "berm_sim sweep: dry run: %zu berm task(s) and %zu run task(s) written to %s (berms.sbatch, "
+                         "runs.sbatch), nothing submitted\n", sub.berm_tasks.size(), sub.run_tasks.size(), sub.dir.c_str());
+    return 0;
   } else {
     std::fprintf(stderr, "berm_sim sweep: submission %d: ", sub.number);
     if (!sub.berm_tasks.empty()) std::fprintf(stderr, "%zu berm task(s) as job %s, then ", sub.berm_tasks.size(), sub.berm_job.c_str());
@@ -387,7 +392,8 @@ int sweepCommand(int argc, char** argv) {
       for (double v : sweepSpeeds(s, c.scenario)) std::printf(" %g", v);
       std::printf(" km/h  (berm %s)\n", sweepBermFile(s, c).c_str());
     }
-    return 0;
+    if (o.backend != "slurm") return 0;
+    o.slurm.dry_run = true;
   }
 
   if (o.backend == "slurm") return submit(o);

@@ -418,6 +418,7 @@ SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& o
                                          tasks.size(), sub.dir + (berms ? "/logs/berms_%a.log" : "/logs/runs_%a.log"),
                                          spec.threads_per_run));
   }
+  if (options.dry_run) return sub;
   if (!sub.berm_tasks.empty()) {
     sub.berm_job = submitArray(run, sub.dir + "/berms.sbatch", {});
     after_jobs.insert(sub.berm_job);

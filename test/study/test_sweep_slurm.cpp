@@ -295,6 +295,25 @@ TEST(SweepSlurm, AFailedSbatchLeavesNoSubmission) {
   EXPECT_EQ(s.run_tasks.size(), 5u);
 }
 
+TEST(SweepSlurm, ADryRunWritesTheScriptsAndSubmitsNothing) {
+  const std::string dir = tempDir() + "/s";
+  FakeSlurm slurm;
+  SlurmOptions o = slurmOptions();
+  o.dry_run = true;
+  const SlurmSubmission d = submitSlurmSweep(oneConfig(dir), o, slurm.runner());
+  EXPECT_EQ(d.number, 1);
+  EXPECT_EQ(d.run_tasks.size(), 5u);
+  EXPECT_TRUE(slurm.arrays.empty());
+  EXPECT_NE(slurp(d.dir + "/runs.sbatch").find("#SBATCH --array=0-4\n"), std::string::npos);
+  EXPECT_TRUE(fileExists(d.dir + "/berms.sbatch"));
+  EXPECT_FALSE(fileExists(d.dir + "/jobs.txt"));
+  // It does not count: the real submission takes its folder and all runs.
+  const SlurmSubmission real = submitSlurmSweep(oneConfig(dir), slurmOptions(), slurm.runner());
+  EXPECT_EQ(real.number, 1);
+  EXPECT_EQ(real.run_tasks.size(), 5u);
+  EXPECT_EQ(slurm.arrays.size(), 2u);
+}
+
 TEST(SweepSlurm, TaskListsAreChecked) {
   const std::string dir = tempDir() + "/s";
   FakeSlurm slurm;

@@ -52,6 +52,10 @@ struct SlurmOptions {
   int max_running = 0;            // array throttle (--array=0-N%max); 0: none
   std::vector<std::string> sbatch_args;  // more sbatch options, each one argument ("--qos=long")
   std::string berm_sim;           // the berm_sim program the tasks run (an absolute path)
+  /// Write the task lists and batch scripts but submit nothing (and no
+  /// jobs.txt, so the submission does not count; the next one reuses its
+  /// folder). squeue is still asked what is in flight.
+  bool dry_run = false;
 };
 
 /// std::invalid_argument naming the option that sbatch would not take (a
