@@ -893,8 +893,13 @@ void World::storeImpulses() {
     prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
   mergeKept(prev_pp_);
-  // Particle-shape contacts here are with static shapes only.
-  keepFrozen(prev_ps_, [&](std::uint64_t k) { return fixedParticle((k >> 8) & 0xFFFFFFFFu); });
+  // Particle-shape contacts here are with non-dynamic shapes; keep only those
+  // with static ones (a kinematic shape moves: its old normal is stale).
+  keepFrozen(prev_ps_, [&](std::uint64_t k) {
+    const std::uint64_t shape = k >> 40;
+    return fixedParticle((k >> 8) & 0xFFFFFFFFu) && shape < shapes_.size() &&
+           bodies_[shapes_[shape].body].motion == MotionType::Static;
+  });
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
   for (std::size_t i = 0; i < nps; ++i) {

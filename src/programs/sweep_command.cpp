@@ -275,6 +275,9 @@ void printLogTail(const std::string& file, int lines) {
 int collect(const SweepOptions& o) {
   const std::string& dir = o.spec.out_dir;
   const SweepCollection c = collectSweep(dir);
+  if (!c.queue_error.empty())
+    std::fprintf(stderr, "berm_sim sweep: warning: %s; tasks without a result are counted as not finished\n",
+                 c.queue_error.c_str());
   std::fprintf(stderr, "berm_sim sweep: collected %zu finished runs in %s (%zu submitted to Slurm), %zu queued or running, %zu failed\n",
                c.runs.size(), dir.c_str(), c.submitted, c.in_flight.size(), c.failures.size());
   printCritical(c.critical, dir);
@@ -332,8 +335,18 @@ int submit(SweepOptions& o) {
     return 0;
   }
   const auto t0 = std::chrono::steady_clock::now();
+  int queue_errors = 0;  // in a row
   while (true) {
     const SweepCollection c = collectSweep(dir);
+    if (!c.queue_error.empty()) {
+      if (++queue_errors >= 10) {
+        std::fprintf(stderr, "berm_sim sweep: %s (10 times in a row): stopped waiting; the tasks go on, collect later\n",
+                     c.queue_error.c_str());
+        return 5;
+      }
+    } else {
+      queue_errors = 0;
+    }
     if (c.in_flight.empty()) break;
     std::size_t running = 0;
     for (const std::string& f : c.in_flight) running += f.find(": RUNNING") != std::string::npos;
@@ -423,7 +436,7 @@ int sweepTaskCommand(int argc, char** argv) {
   std::string index = argc == 4 ? argv[3] : "";
   if (index.empty()) {
     const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
-    if (!env) cli::usageError("no INDEX and no SLURM_ARRAY_TASK_ID", usage);
+    if (!env || !*env) cli::usageError("no INDEX and no SLURM_ARRAY_TASK_ID", usage);
     index = env;
   }
   if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 9)

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,15 +40,19 @@ CommandResult runExternalCommand(const std::vector<std::string>& argv) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // Built before fork: the child only calls async-signal-safe functions.
+  const std::string cannot = "cannot run '" + argv[0] + "'\n";
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::dup2(out_pipe[1], 1);
     ::dup2(err_pipe[1], 2);
     const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, 0);
+    if (devnull >= 0) {
+      ::dup2(devnull, 0);
+      ::close(devnull);
+    }
     ::execvp(args[0], args.data());
-    const std::string msg = "cannot run '" + argv[0] + "': " + std::strerror(errno) + "\n";
-    if (::write(2, msg.data(), msg.size()) < 0) _exit(127);
+    if (::write(2, cannot.data(), cannot.size()) < 0) _exit(127);
     _exit(127);
   }
   ::close(out_pipe[1]);
@@ -65,6 +70,11 @@ CommandResult runExternalCommand(const std::vector<std::string>& argv) {
   while (open_fds > 0) {
     if (::poll(fds, 2, -1) < 0) {
       if (errno == EINTR) continue;
+      // Cannot wait for output any more: stop the child rather than let it
+      // block on a full pipe.
+      ::kill(pid, SIGKILL);
+      for (pollfd& f : fds)
+        if (f.fd >= 0) ::close(f.fd);
       break;
     }
     for (int k = 0; k < 2; ++k) {
@@ -80,7 +90,13 @@ CommandResult runExternalCommand(const std::vector<std::string>& argv) {
     }
   }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  pid_t w;
+  while ((w = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  if (w < 0) {
+    r.status = -1;
+    r.err += std::string("cannot wait for '") + argv[0] + "': " + std::strerror(errno);
+    return r;
   }
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   return r;
@@ -135,9 +151,17 @@ void validateSlurmOptions(const SlurmOptions& o) {
   for (const std::string& a : o.sbatch_args) {
     if (a.rfind("-", 0) != 0 || a.find('\n') != std::string::npos)
       throw std::invalid_argument("--sbatch-arg must be one sbatch option like --qos=long, got '" + a + "'");
-    for (const char* own : {"--array", "--output", "--error", "--job-name", "--dependency", "--parsable"})
+    for (const char* own : {"--array", "--output", "--error", "--job-name", "--dependency", "--parsable", "--wrap"})
       if (a.rfind(own, 0) == 0)
         throw std::invalid_argument(std::string("--sbatch-arg: berm_sim sets ") + own + " itself");
+    for (const char* own : {"-a", "-o", "-e", "-J", "-d"})
+      if (a.rfind(own, 0) == 0)
+        throw std::invalid_argument(std::string("--sbatch-arg: berm_sim sets ") + own + " itself");
+    // squeue, scontrol and scancel are asked without -M: one cluster only.
+    if (a.rfind("--clusters", 0) == 0 || a.rfind("-M", 0) == 0)
+      throw std::invalid_argument("--sbatch-arg: --clusters/-M is not supported (submit from the cluster's own login node)");
+    if (a.find_first_of(" \t") != std::string::npos)
+      throw std::invalid_argument("--sbatch-arg must be one sbatch option without spaces, got '" + a + "'");
   }
   if (o.berm_sim.empty() || o.berm_sim[0] != '/')
     throw std::invalid_argument("the berm_sim program for the tasks must be an absolute path, got '" + o.berm_sim + "'");
@@ -236,7 +260,7 @@ std::vector<PastSubmission> pastSubmissions(const std::string& out_dir) {
   if (!fs::is_directory(root, ec)) return out;
   for (const fs::directory_entry& e : fs::directory_iterator(root, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (name.empty() || name.size() > 9 || name.find_first_not_of("0123456789") != std::string::npos) continue;
     PastSubmission p;
     p.number = std::stoi(name);
     p.dir = e.path().string();
@@ -255,7 +279,7 @@ std::vector<PastSubmission> pastSubmissions(const std::string& out_dir) {
 
 /// "<array job>_<task>" -> state, of every job in the queue (squeue -r).
 std::map<std::string, std::string> queueStates(const CommandRunner& run) {
-  const CommandResult r = run({"squeue", "--noheader", "--array", "--format=%F_%K %T"});
+  const CommandResult r = run({"squeue", "--noheader", "--all", "--array", "--format=%F_%K %T"});
   if (r.status != 0)
     throw std::runtime_error("squeue failed (status " + std::to_string(r.status) + "): " + trim(r.err + " " + r.out) +
                              " (is Slurm reachable? SLURM_CONF?)");
@@ -352,8 +376,12 @@ std::string slurmBatchScript(const SlurmOptions& o, const std::string& job_name,
 SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& options, const CommandRunner& run) {
   SweepSpec spec = spec_in;
   validateSlurmOptions(options);
-  claimSweepFolder(spec);
   spec.out_dir = absolute(spec.out_dir);
+  // The folder goes into #SBATCH lines and Slurm's filename patterns.
+  if (spec.out_dir.find_first_of(" \t\n'\"\\%") != std::string::npos)
+    throw std::invalid_argument("--out: a Slurm sweep folder needs a path without spaces, quotes, backslashes or %, got '" +
+                                spec.out_dir + "'");
+  claimSweepFolder(spec);
 
   // What earlier submissions still have queued or running.
   const std::vector<PastSubmission> past = pastSubmissions(spec.out_dir);
@@ -433,7 +461,14 @@ SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& o
   std::string jobs;
   if (!sub.berm_job.empty()) jobs += "berms " + sub.berm_job + "\n";
   jobs += "runs " + sub.run_job + "\n";
-  writeFileAtomically(sub.dir + "/jobs.txt", jobs);
+  try {
+    writeFileAtomically(sub.dir + "/jobs.txt", jobs);
+  } catch (const std::exception&) {
+    // Unrecorded arrays would be submitted again: take them back.
+    run({"scancel", sub.run_job});
+    if (!sub.berm_job.empty()) run({"scancel", sub.berm_job});
+    throw;
+  }
   return sub;
 }
 
@@ -463,8 +498,9 @@ SweepCollection collectSweep(const std::string& out_dir_in, const CommandRunner&
   bool queue_known = true;
   try {
     queue = queueStates(run);
-  } catch (const std::runtime_error&) {
+  } catch (const std::runtime_error& e) {
     queue_known = false;
+    col.queue_error = e.what();
   }
   // The latest submission of each task decides how it stands.
   struct Latest {
@@ -509,10 +545,14 @@ SweepCollection collectSweep(const std::string& out_dir_in, const CommandRunner&
       col.failures.push_back({name, readText(error_file), log});
       continue;
     }
+    if (!queue_known) {
+      // Not known to have ended: do not call it failed.
+      col.in_flight.push_back(name + ": state unknown, squeue failed (job " + task_id + ")");
+      continue;
+    }
     if (!ended.count(job)) ended[job] = endedStates(run, job);
     const auto st = ended[job].find(std::to_string(l.index));
     std::string msg = "array task " + task_id + " ";
-    if (!queue_known) msg += "(squeue failed: the queue is not known) ";
     msg += st != ended[job].end() ? "ended " + st->second + " without a result" : "is no longer queued and left no result";
     col.failures.push_back({name, msg, log});
   }
@@ -553,6 +593,8 @@ int runSweepTask(const std::string& task_file, long index, const SweepBackend& b
     std::printf("berm_sim sweep-task: %s has a result already\n", name.c_str());
     return 0;
   }
+  // A retried run: its old error is no longer its state.
+  std::remove((spec.out_dir + "/" + sweepRunDir(t.config, t.speed_kmh) + "/error.txt").c_str());
   std::printf("berm_sim sweep-task: running %s (%s, %d thread(s), at most %g s simulated)\n", name.c_str(),
               spec.resolution.c_str(), spec.threads_per_run, spec.max_time_s);
   std::fflush(stdout);

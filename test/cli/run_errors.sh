@@ -47,6 +47,8 @@ expect 2 "--backend must be local or slurm" -- sweep --backend pbs --out s
 expect 2 "--mem must be a size" -- sweep --backend slurm --mem "4 GB" --out s
 expect 2 "--time must be a time limit" -- sweep --backend slurm --time 2h --out s
 expect 2 "berm_sim sets --array itself" -- sweep --backend slurm --sbatch-arg --array=1-3 --out s
+expect 2 "--clusters/-M is not supported" -- sweep --backend slurm --sbatch-arg -Mother --out s
+expect 2 "needs a path without spaces" -- sweep --backend slurm --out "s p"
 expect 2 "--wait is for --backend slurm" -- sweep --wait --out s
 expect 2 "--collect only reads the folder" -- sweep --collect --backend slurm --out s
 expect 3 "not a sweep folder" -- sweep --collect --out s

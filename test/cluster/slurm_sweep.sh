@@ -32,6 +32,7 @@ cleanup() {
   rm -rf "$WORK"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM  # ctest's timeout: still stop the daemons
 fail=0
 check() {  # check DESCRIPTION COMMAND...
   local what=$1
@@ -53,7 +54,7 @@ SWEEP=(--scenarios S2 --berms tri --heights 2 --speeds 10,20,30,40 --length 5 --
 mkdir -p "$OUT/runs"
 echo "in the way" >"$OUT/runs/S2_tri_H2_30kmh"
 
-"$BIN" sweep --backend slurm --wait "${SWEEP[@]}" >"$WORK/out1.txt" 2>"$WORK/err1.txt"
+timeout 240 "$BIN" sweep --backend slurm --wait "${SWEEP[@]}" >"$WORK/out1.txt" 2>"$WORK/err1.txt"
 status=$?
 cat "$WORK/err1.txt" "$WORK/out1.txt"
 S1=$OUT/slurm/submissions/1
@@ -68,7 +69,7 @@ check "3 results collected" test "$(tail -n +2 "$OUT/results.csv" | wc -l)" = 3
 check "no half-written result of the failed run" test ! -e "$OUT/runs/S2_tri_H2_30kmh/result.json"
 
 rm "$OUT/runs/S2_tri_H2_30kmh"
-"$BIN" sweep --backend slurm --wait "${SWEEP[@]}" >"$WORK/out2.txt" 2>"$WORK/err2.txt"
+timeout 240 "$BIN" sweep --backend slurm --wait "${SWEEP[@]}" >"$WORK/out2.txt" 2>"$WORK/err2.txt"
 status=$?
 cat "$WORK/err2.txt" "$WORK/out2.txt"
 S2=$OUT/slurm/submissions/2

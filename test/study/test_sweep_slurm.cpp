@@ -37,6 +37,7 @@ struct FakeSlurm {
   std::map<std::string, std::string> ended;   // "<job>_<i>" -> state, as scontrol shows it
   int next_id = 100;
   int fail_sbatch_call = -1;  // this sbatch call (0, 1, ...) fails
+  bool fail_squeue = false;
   int sbatch_calls = 0;
 
   CommandRunner runner() {
@@ -66,6 +67,11 @@ struct FakeSlurm {
       arrays.push_back(a);
       r.out = a.id + "\n";
     } else if (argv[0] == "squeue") {
+      if (fail_squeue) {
+        r.status = 1;
+        r.err = "squeue: error: Socket timed out on send/recv operation";
+        return r;
+      }
       for (const auto& q : queue) r.out += q.first + " " + q.second + "\n";
     } else if (argv[0] == "scontrol") {
       const std::string job = argv.back();
@@ -243,6 +249,21 @@ TEST(SweepSlurm, SubmitCollectAndResubmitOnlyWhatIsMissing) {
   EXPECT_EQ(l.critical[0].cv.kmh, c.critical[0].cv.kmh);
 
   EXPECT_EQ(submitSlurmSweep(spec, slurmOptions(), slurm.runner()).number, 0);  // nothing left
+}
+
+TEST(SweepSlurm, WhenSqueueFailsNothingIsCalledFailedOrSubmitted) {
+  const std::string dir = tempDir() + "/s";
+  FakeSlurm slurm;
+  const SweepSpec spec = oneConfig(dir);
+  submitSlurmSweep(spec, slurmOptions(), slurm.runner());
+  slurm.fail_squeue = true;
+  const SweepCollection c = collectSweep(dir, slurm.runner());
+  EXPECT_NE(c.queue_error.find("Socket timed out"), std::string::npos) << c.queue_error;
+  EXPECT_TRUE(c.failures.empty());
+  EXPECT_EQ(c.in_flight.size(), 6u);  // state unknown: not finished
+  // A resubmission cannot tell what is queued: it refuses.
+  EXPECT_THROW(submitSlurmSweep(spec, slurmOptions(), slurm.runner()), std::runtime_error);
+  EXPECT_EQ(slurm.arrays.size(), 2u);
 }
 
 TEST(SweepSlurm, AFailedRunIsReportedAndRetriedOnlyWhenAsked) {

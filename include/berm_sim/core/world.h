@@ -86,7 +86,9 @@ class World {
     /// steps is frozen in place: zero velocity, fixed in the solver, and its
     /// contacts with other frozen particles and static shapes are not solved
     /// (their impulses are kept to warm-start them when it wakes). It wakes
-    /// when a wake region reaches it. 0 (the default): never.
+    /// when a wake region reaches it, and only then: a particle hit by
+    /// another, or by a moving kinematic shape, stays frozen, so the regions
+    /// must cover everything that moves. 0 (the default): never.
     double sleep_speed = 0.0;
     int sleep_steps = 50;
   };

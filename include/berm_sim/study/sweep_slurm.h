@@ -104,8 +104,11 @@ struct SweepCollection {
   std::vector<SweepRunSummary> runs;   // finished runs in the folder, by configuration and speed
   std::vector<CriticalRow> critical;
   std::size_t submitted = 0;           // distinct runs in all submissions
-  std::vector<std::string> in_flight;  // "<run>: PENDING (job 12_3)"
+  std::vector<std::string> in_flight;  // "<run>: PENDING (job 12_3)"; also tasks of unknown state
   std::vector<SweepTaskFailure> failures;
+  /// Empty when squeue answered; else its error, and every submitted task
+  /// without a result or error.txt counts as in flight (state unknown).
+  std::string queue_error;
 };
 
 /// Reads every result in out_dir (local or Slurm runs), asks squeue and
