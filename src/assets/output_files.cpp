@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "berm_sim/assets/asset_error.h"
 
@@ -32,6 +34,15 @@ void writeFileAtomically(const std::string& file, const std::string& text) {
     std::remove(tmp.c_str());
     throw AssetError(file, "", "cannot rename '" + tmp + "' into place: " + why);
   }
+}
+
+std::string readTextFile(const std::string& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw AssetError(file, "", "cannot open the file");
+  std::string t((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) throw AssetError(file, "", "cannot read the file");
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+  return t;
 }
 
 void makeDirectories(const std::string& dir) {

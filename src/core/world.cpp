@@ -878,11 +878,10 @@ void World::storeImpulses() {
   };
   auto mergeKept = [&](std::vector<StoredImpulse>& list) {
     if (kept_.empty()) return;
-    std::vector<StoredImpulse> merged;
-    merged.reserve(list.size() + kept_.size());
-    std::merge(list.begin(), list.end(), kept_.begin(), kept_.end(), std::back_inserter(merged),
+    merged_.clear();
+    std::merge(list.begin(), list.end(), kept_.begin(), kept_.end(), std::back_inserter(merged_),
                [](const StoredImpulse& a, const StoredImpulse& b) { return a.key < b.key; });
-    list.swap(merged);
+    list.swap(merged_);
   };
   const std::size_t np = particles_.size();
   auto fixedParticle = [&](std::uint64_t i) { return i < np && !sb_.movable[i]; };

@@ -6,7 +6,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -94,27 +93,18 @@ void claimFolder(const SweepSpec& s) {
     writeFileAtomically(file, sharedSettingsJson(s));
     return;
   }
-  const YamlNode y = YamlNode::loadFile(file);
-  auto mismatch = [&](const std::string& what, const std::string& theirs, const std::string& ours) {
+  const SweepSpec theirs = readSweepFolder(s.out_dir);
+  auto mismatch = [&](const std::string& what, const std::string& their, const std::string& ours) {
     throw AssetError(file, what,
-                     "this folder holds a sweep with " + what + " " + theirs + ", this sweep asks for " + ours +
+                     "this folder holds a sweep with " + what + " " + their + ", this sweep asks for " + ours +
                          ": choose another --out, or the same settings to resume");
   };
-  if (y.getString("resolution") != s.resolution) mismatch("resolution", y.getString("resolution"), s.resolution);
-  if (y.getString("seed") != std::to_string(s.seed)) mismatch("seed", y.getString("seed"), std::to_string(s.seed));
-  if (y.getDouble("max_time_s") != std::stod(fmt(s.max_time_s)))
-    mismatch("max_time_s", fmt(y.getDouble("max_time_s")), fmt(s.max_time_s));
-  if (y.getDouble("length_m") != std::stod(fmt(std::max(0.0, s.length_m))))
-    mismatch("length_m", fmt(y.getDouble("length_m")), fmt(std::max(0.0, s.length_m)));
-}
-
-std::string readText(const std::string& file) {
-  std::ifstream f(file);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  std::string t = ss.str();
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
-  return t;
+  // Compared as written: sweep.json holds the values printed with %g.
+  if (theirs.resolution != s.resolution) mismatch("resolution", theirs.resolution, s.resolution);
+  if (theirs.seed != s.seed) mismatch("seed", std::to_string(theirs.seed), std::to_string(s.seed));
+  if (fmt(theirs.max_time_s) != fmt(s.max_time_s)) mismatch("max_time_s", fmt(theirs.max_time_s), fmt(s.max_time_s));
+  if (fmt(theirs.length_m) != fmt(std::max(0.0, s.length_m)))
+    mismatch("length_m", fmt(theirs.length_m), fmt(std::max(0.0, s.length_m)));
 }
 
 }  // namespace
@@ -381,7 +371,7 @@ class SweepRunner {
             std::remove((base + "/error.txt").c_str());
           } else {
             r.state = Run::Failed;
-            r.error = readText(base + "/error.txt");
+            r.error = readTextFile(base + "/error.txt");
             ++status_.failed;
             failures_.push_back(r.dir.substr(5) + ": " + r.error + " (earlier sweep; --retry-failed runs it again)");
           }
@@ -564,12 +554,11 @@ class SweepRunner {
       std::lock_guard<std::mutex> lk(m_);
       r.sim_t = t;
     });
-    const std::string& error = o.error;
     const SweepRunSummary& summary = o.summary;
     const double wall = o.wall_s;
     std::lock_guard<std::mutex> lk(m_);
     const std::string name = r.dir.substr(5);
-    if (error.empty()) {
+    if (o.ok) {
       r.state = Run::Done;
       r.summary = summary;
       ++status_.done;
@@ -583,10 +572,10 @@ class SweepRunner {
       events_.push_back(buf);
     } else {
       r.state = Run::Failed;
-      r.error = error;
+      r.error = o.error;
       ++status_.failed;
-      failures_.push_back(name + ": " + error);
-      events_.push_back(name + " failed: " + error);
+      failures_.push_back(name + ": " + o.error);
+      events_.push_back(name + " failed: " + o.error);
     }
     try {
       writeTablesLocked();

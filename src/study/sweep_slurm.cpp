@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
@@ -115,13 +114,6 @@ std::string trim(std::string s) {
   return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
 }
 
-std::string readText(const std::string& file) {
-  std::ifstream f(file);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return trim(ss.str());
-}
-
 /// Single-quoted for bash.
 std::string shellQuote(const std::string& s) {
   std::string q = "'";
@@ -151,10 +143,8 @@ void validateSlurmOptions(const SlurmOptions& o) {
   for (const std::string& a : o.sbatch_args) {
     if (a.rfind("-", 0) != 0 || a.find('\n') != std::string::npos)
       throw std::invalid_argument("--sbatch-arg must be one sbatch option like --qos=long, got '" + a + "'");
-    for (const char* own : {"--array", "--output", "--error", "--job-name", "--dependency", "--parsable", "--wrap"})
-      if (a.rfind(own, 0) == 0)
-        throw std::invalid_argument(std::string("--sbatch-arg: berm_sim sets ") + own + " itself");
-    for (const char* own : {"-a", "-o", "-e", "-J", "-d"})
+    for (const char* own : {"--array", "--output", "--error", "--job-name", "--dependency", "--parsable", "--wrap", "-a",
+                            "-o", "-e", "-J", "-d"})
       if (a.rfind(own, 0) == 0)
         throw std::invalid_argument(std::string("--sbatch-arg: berm_sim sets ") + own + " itself");
     // squeue, scontrol and scancel are asked without -M: one cluster only.
@@ -266,7 +256,7 @@ std::vector<PastSubmission> pastSubmissions(const std::string& out_dir) {
     p.dir = e.path().string();
     // Without jobs.txt the submission did not go through (sbatch failed).
     if (!fileExists(p.dir + "/jobs.txt")) continue;
-    std::istringstream jobs(readText(p.dir + "/jobs.txt"));
+    std::istringstream jobs(readTextFile(p.dir + "/jobs.txt"));
     std::string kind, id;
     while (jobs >> kind >> id) (kind == "berms" ? p.berm_job : p.run_job) = id;
     if (!p.berm_job.empty()) p.berm_tasks = readTaskList(p.dir + "/berms.tasks").tasks;
@@ -409,7 +399,7 @@ SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& o
       } else if (runs_in_flight.count(t.name(spec))) {
         ++sub.in_flight;
       } else if (fileExists(dir + "/error.txt") && !spec.retry_failed) {
-        sub.failed_before.push_back(t.name(spec) + ": " + readText(dir + "/error.txt"));
+        sub.failed_before.push_back(t.name(spec) + ": " + readTextFile(dir + "/error.txt"));
       } else {
         sub.run_tasks.push_back(t);
         any = true;
@@ -542,7 +532,7 @@ SweepCollection collectSweep(const std::string& out_dir_in, const CommandRunner&
       continue;
     }
     if (!error_file.empty() && fileExists(error_file)) {
-      col.failures.push_back({name, readText(error_file), log});
+      col.failures.push_back({name, readTextFile(error_file), log});
       continue;
     }
     if (!queue_known) {

@@ -15,6 +15,10 @@ void writeFileAtomically(const std::string& file, const std::string& text);
 /// AssetError(dir) if it does not exist as a folder afterwards.
 void makeDirectories(const std::string& dir);
 
+/// The whole of a short text file (a message, an id list) without its
+/// trailing whitespace. Throws AssetError(file) when it cannot be read.
+std::string readTextFile(const std::string& file);
+
 /// True if `file` exists as a regular file.
 bool fileExists(const std::string& file);
 

@@ -224,7 +224,7 @@ class World {
     }
   };
   std::vector<StoredImpulse> prev_pp_, prev_ps_, prev_body_;  // sorted by key
-  std::vector<StoredImpulse> kept_;  // scratch of storeImpulses
+  std::vector<StoredImpulse> kept_, merged_;  // scratch of storeImpulses (capacity reused)
   // Sleeping (Settings::sleep_speed).
   std::vector<Aabb> wake_regions_;
   std::vector<std::uint8_t> asleep_;
