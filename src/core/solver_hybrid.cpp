@@ -53,8 +53,8 @@ SolverStats HybridSolver::solve(SolverProblem& p, const SolverSettings& set) {
   const int n = static_cast<int>(p.num_equality_rows);
   st.joint_rows = static_cast<std::uint32_t>(rows.size());
   st.body_contacts = static_cast<std::uint32_t>(bcs.size());
-  st.sphere_contacts = static_cast<std::uint32_t>(p.sphere_contacts->size());
-  st.colors = p.color_begin.empty() ? 0 : static_cast<std::uint32_t>(p.color_begin.size() - 1);
+  st.sphere_contacts = p.numSphereContacts();
+  st.colors = p.numColors();
 
   if (n > 0) {
     matrix_.resize(n, n);
@@ -71,7 +71,7 @@ SolverStats HybridSolver::solve(SolverProblem& p, const SolverSettings& set) {
     delta_.resize(n);
   }
 
-  const bool only_joints = bcs.empty() && p.sphere_contacts->empty() &&
+  const bool only_joints = bcs.empty() && st.sphere_contacts == 0 &&
                            rows.size() == static_cast<std::size_t>(n);
   for (int it = 0; it < set.max_iterations; ++it) {
     double change = 0.0;

@@ -217,42 +217,37 @@ double solveJointRow(JointRow& r, SolverBodies& s) {
 }
 
 double sweepSphereContacts(SolverProblem& p, int threads) {
-  auto& cs = *p.sphere_contacts;
   SolverBodies& s = *p.bodies;
   double change = 0.0;
-  if (p.order.empty()) {
-    for (auto& c : cs) change = std::max(change, sphereContactKernel(c, s));
-    return change;
-  }
-  const std::uint32_t* order = p.order.data();
-  const std::int64_t ncolors = p.color_begin.empty() ? 0 : std::int64_t(p.color_begin.size()) - 1;
-  // Contacts of one colour share no movable particle, so their updates are
-  // independent: the result is the same for any thread count. One parallel
-  // region per sweep; each thread takes an equal contiguous share of every
-  // colour, and a spin barrier (spin_barrier.h) separates the colours.
-  if (threads > 1 && ncolors > 0) {
-    SpinBarrier barrier;
+  const std::int64_t ncolors = p.numColors();
+  if (p.sphere_batches && ncolors > 0) {
+    SphereBatch* batches = p.sphere_batches->data();
+    const std::int64_t nparallel = threads > 1 ? std::min<std::int64_t>(p.parallel_colors, ncolors) : 0;
+    if (nparallel > 0) {
+      // Contacts of one colour share no movable particle, so their updates
+      // are independent: the result is the same for any thread count. One
+      // parallel region per sweep; each thread takes an equal contiguous
+      // share of every colour's batches, and a spin barrier
+      // (spin_barrier.h) separates the colours.
+      SpinBarrier barrier;
 #pragma omp parallel num_threads(threads) reduction(max : change)
-    {
+      {
 #pragma omp single
-      barrier.reset(omp_get_num_threads());
-      const std::int64_t t = omp_get_thread_num(), nt = barrier.threads();
-      for (std::int64_t k = 0; k < ncolors; ++k) {
-        const std::int64_t begin = p.color_begin[k], n = p.color_begin[k + 1] - begin;
-        const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
-        for (std::int64_t i = i0; i < i1; ++i) {
-          change = std::max(change, sphereContactKernel(cs[order[i]], s));
+        barrier.reset(omp_get_num_threads());
+        const std::int64_t t = omp_get_thread_num(), nt = barrier.threads();
+        for (std::int64_t k = 0; k < nparallel; ++k) {
+          const std::int64_t begin = p.batch_begin[k], n = p.batch_begin[k + 1] - begin;
+          const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
+          change = std::max(change, sweepSphereBatches(batches + i0, batches + i1, s));
+          barrier.wait();
         }
-        barrier.wait();
       }
     }
-  } else {
-    for (std::int64_t i = 0; i < std::int64_t(p.serial_begin); ++i) {
-      change = std::max(change, sphereContactKernel(cs[order[i]], s));
-    }
+    // The small colours (and all of them on one thread), in order.
+    change = std::max(change, sweepSphereBatches(batches + p.batch_begin[nparallel], batches + p.batch_begin[ncolors], s));
   }
-  for (std::size_t i = p.serial_begin; i < p.order.size(); ++i) {
-    change = std::max(change, sphereContactKernel(cs[order[i]], s));
+  if (p.sphere_contacts) {
+    for (auto& c : *p.sphere_contacts) change = std::max(change, sphereContactKernel(c, s));
   }
   return change;
 }
@@ -263,8 +258,8 @@ SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
   auto& bcs = *p.body_contacts;
   st.joint_rows = static_cast<std::uint32_t>(rows.size());
   st.body_contacts = static_cast<std::uint32_t>(bcs.size());
-  st.sphere_contacts = static_cast<std::uint32_t>(p.sphere_contacts->size());
-  st.colors = p.color_begin.empty() ? 0 : static_cast<std::uint32_t>(p.color_begin.size() - 1);
+  st.sphere_contacts = p.numSphereContacts();
+  st.colors = p.numColors();
   for (int it = 0; it < set.max_iterations; ++it) {
     double change = 0.0;
     for (auto& r : rows) change = std::max(change, solveJointRow(r, *p.bodies));

@@ -782,48 +782,58 @@ void World::solveMain() {
     c.color = static_cast<std::uint16_t>(color);
     ++color_count_[color];
   }
-  // Colours too small to be worth a barrier join the serial tail. The
-  // threshold is a constant, so the order does not depend on threads.
+  // The sweep order of the colours: those large enough to be worth a barrier
+  // first (swept in parallel), then the small ones (swept by one thread).
+  // The threshold is a constant, so the order does not depend on threads.
   constexpr std::uint32_t kMinParallelColor = 256;
-  bool small[64];
-  int ncolors = 0;
+  int rank[64];
+  std::uint32_t ncolors = 0, nparallel = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k < 64; ++k) {
+      const bool large = color_count_[k] >= kMinParallelColor;
+      if (color_count_[k] == 0 || large != (pass == 0)) continue;
+      rank[k] = static_cast<int>(ncolors++);
+      if (large) ++nparallel;
+    }
+  }
+  // The sweeps stream through a solver-side copy in that order: each
+  // colour's contacts packed kSphereBatchLanes to a batch (structure of
+  // arrays, solver.h), the contacts beyond 64 colours in a plain list;
+  // impulses are copied back to the key-ordered list after the solve.
+  constexpr std::uint32_t W = kSphereBatchLanes;
+  std::uint32_t first_lane[64];
+  problem_.batch_begin.assign(ncolors + 1, 0);
+  problem_.parallel_colors = nparallel;
   for (int k = 0; k < 64; ++k) {
-    small[k] = color_count_[k] < kMinParallelColor;
-    if (!small[k]) ncolors = k + 1;
+    if (color_count_[k] == 0) continue;
+    problem_.batch_begin[rank[k] + 1] = (color_count_[k] + W - 1) / W;
   }
-  for (auto& c : sphere_contacts_) {
-    if (c.color < 64 && small[c.color]) {
-      --color_count_[c.color];
-      ++color_count_[64];
-      c.color = 64;
-    }
+  for (std::uint32_t r = 0; r < ncolors; ++r) problem_.batch_begin[r + 1] += problem_.batch_begin[r];
+  for (int k = 0; k < 64; ++k) {
+    if (color_count_[k]) first_lane[k] = problem_.batch_begin[rank[k]] * W;
   }
-  problem_.color_begin.assign(ncolors + 1, 0);
-  for (int k = 0; k < ncolors; ++k) problem_.color_begin[k + 1] = problem_.color_begin[k] + color_count_[k];
-  problem_.serial_begin = ncolors ? problem_.color_begin[ncolors] : 0;
-  problem_.order.resize(nc);
-  {
-    std::vector<std::uint32_t>& fill = color_count_;
-    for (int k = 0; k < ncolors; ++k) fill[k] = problem_.color_begin[k];
-    fill[64] = problem_.serial_begin;
-    for (std::uint32_t i = 0; i < nc; ++i) {
-      const int k = sphere_contacts_[i].color;
-      problem_.order[fill[k]++] = i;
-    }
-  }
-  // The sweeps stream through a copy laid out in colour order (sequential
-  // memory access); impulses are copied back to the key-ordered list after.
-  color_perm_.swap(problem_.order);
-  colored_contacts_.resize(nc);
-  problem_.order.resize(nc);
+  const std::uint32_t nbatches = problem_.batch_begin[ncolors];
+  sphere_batches_.resize(nbatches);
+  batch_source_.assign(std::size_t(nbatches) * W, 0);
+  serial_contacts_.clear();
+  serial_source_.clear();
+  for (std::uint32_t k = 0; k < nbatches; ++k) sphere_batches_[k].lanes = 0;
   for (std::uint32_t i = 0; i < nc; ++i) {
-    colored_contacts_[i] = sphere_contacts_[color_perm_[i]];
-    problem_.order[i] = i;
+    const SphereContact& c = sphere_contacts_[i];
+    if (c.color >= 64) {
+      serial_contacts_.push_back(c);
+      serial_source_.push_back(i);
+      continue;
+    }
+    const std::uint32_t slot = first_lane[c.color]++;
+    sphere_batches_[slot / W].set(static_cast<int>(slot % W), c);
+    batch_source_[slot] = i;
   }
   problem_.bodies = &sb_;
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
-  problem_.sphere_contacts = &colored_contacts_;
+  problem_.sphere_batches = &sphere_batches_;
+  problem_.sphere_contacts = &serial_contacts_;
   SolverSettings s;
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;
@@ -831,9 +841,13 @@ void World::solveMain() {
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
-  for (std::uint32_t i = 0; i < nc; ++i) {
-    std::copy(std::begin(colored_contacts_[i].lambda), std::end(colored_contacts_[i].lambda),
-              std::begin(sphere_contacts_[color_perm_[i]].lambda));
+  for (std::uint32_t k = 0; k < nbatches; ++k) {
+    const SphereBatch& batch = sphere_batches_[k];
+    for (int l = 0; l < batch.lanes; ++l) batch.getImpulses(l, sphere_contacts_[batch_source_[k * W + l]]);
+  }
+  for (std::size_t i = 0; i < serial_contacts_.size(); ++i) {
+    std::copy(std::begin(serial_contacts_[i].lambda), std::end(serial_contacts_[i].lambda),
+              std::begin(sphere_contacts_[serial_source_[i]].lambda));
   }
 }
 

@@ -48,6 +48,8 @@ const char* kRunUsage =
     "                     margin from the truck, sleep (frozen; README \"Sleeping\"); 0: off\n"
     "  --wake-margin M    rock within M m of the truck's bounds stays awake (default 3)\n"
     "  --seed N           berm sampling seed (default 1)\n"
+    "  --h S              time step (default: the resolution's, 1e-3 s)\n"
+    "  --iterations N     most PGS sweeps per step (default: the resolution's, 100)\n"
     "  --threads N        solver threads (default 1)\n"
     "  --out DIR          output folder (default runs/<scenario>_<berm>_H<h>_<v>kmh_<res>)\n"
     "  --json             print the result JSON on stdout\n"
@@ -73,6 +75,7 @@ struct RunOptions {
   double height = 2.0, top_width = NAN, batter = 40.0, length = NAN, speed = 20.0, angle = NAN, skid = 0.5;
   double clearance = 0.5, max_time = 20.0;
   double sleep_speed = 0.0, wake_margin = 3.0;
+  double h = NAN, iterations = NAN;  // NaN: the resolution preset's
   std::string berm_file, save_berm, out;
   double seed = 1, threads = 1;
   bool json = false, render = false;
@@ -107,6 +110,8 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else if (n == "sleep-speed") o.sleep_speed = number();
   else if (n == "wake-margin") o.wake_margin = number();
   else if (n == "seed") o.seed = number();
+  else if (n == "h") o.h = number();
+  else if (n == "iterations") o.iterations = number();
   else if (n == "threads") o.threads = number();
   else if (n == "out") o.out = v;
   else if (n == "json") o.json = v == "true" || v == "1";
@@ -150,6 +155,9 @@ void check(const RunOptions& o) {
   if (!(o.max_time > 0.0 && o.max_time <= 600.0)) usageError("--max-time must be in (0, 600] s");
   if (!(o.sleep_speed >= 0.0 && o.sleep_speed <= 1.0)) usageError("--sleep-speed must be in [0, 1] m/s");
   if (!(o.wake_margin >= 0.0 && o.wake_margin <= 100.0)) usageError("--wake-margin must be in [0, 100] m");
+  if (!std::isnan(o.h) && !(o.h >= 1e-5 && o.h <= 1e-2)) usageError("--h must be in [1e-5, 1e-2] s");
+  if (!std::isnan(o.iterations) && !(o.iterations >= 1 && o.iterations <= 10000 && o.iterations == std::floor(o.iterations)))
+    usageError("--iterations must be an integer in 1-10000");
   if (o.seed < 0 || o.seed != std::floor(o.seed)) usageError("--seed must be a non-negative integer");
   if (o.threads < 1 || o.threads > 256 || o.threads != std::floor(o.threads)) usageError("--threads must be 1-256");
   if (!o.berm_file.empty() && !o.save_berm.empty()) usageError("--save-berm and --berm-file exclude each other");
@@ -189,6 +197,8 @@ int runCommand(int argc, char** argv) {
   s.max_time_s = o.max_time;
   s.sleep_speed = o.sleep_speed;
   s.wake_margin_m = o.wake_margin;
+  if (!std::isnan(o.h)) s.h = o.h;
+  if (!std::isnan(o.iterations)) s.iterations = static_cast<int>(o.iterations);
   s.seed = static_cast<std::uint64_t>(o.seed);
   s.threads = static_cast<int>(o.threads);
   char name[160];

@@ -225,6 +225,8 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   res.angle_deg = std::isnan(spec.angle_deg) ? defaultAngle(spec.scenario) : spec.angle_deg;
   res.skid_ratio = spec.scenario == "S4" ? spec.skid_ratio : 0.0;
   res.resolution = spec.resolution;
+  res.h_s = spec.h;
+  res.iterations = spec.iterations;
   res.psd_scale = spec.psd_scale;
 
   // --- 1. the truck settles alone ---
@@ -475,6 +477,7 @@ std::string scenarioJson(const ScenarioResult& r) {
     << ", \"base_width_m\": " << num(r.base_width_m) << ", \"speed_kmh\": " << num(r.speed_kmh)
     << ", \"angle_deg\": " << num(r.angle_deg) << ", \"skid_ratio\": " << num(r.skid_ratio)
     << ", \"resolution\": " << str(r.resolution) << ", \"psd_scale\": " << num(r.psd_scale)
+    << ", \"h_s\": " << num(r.h_s) << ", \"iterations\": " << r.iterations
     << ", \"particles\": " << r.particles << ", \"stopped\": " << (r.stopped ? "true" : "false")
     << ", \"end_reason\": " << str(r.end_reason) << ", \"passed_c1\": " << (c.passed_c1 ? "true" : "false")
     << ", \"passed_c2\": " << (r.lines.c2_applies ? (c.passed_c2 ? "true" : "false") : "null")

@@ -19,6 +19,14 @@ double maxSpeed(const World& w) {
   return v;
 }
 
+/// The largest rim speed |w| r [m/s].
+double maxRimSpeed(const World& w) {
+  const Particles& p = w.particles();
+  double v = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) v = std::max(v, p.w[i].norm() * p.radius[i]);
+  return v;
+}
+
 World settledPile(std::size_t count) {
   World::Settings s;
   s.h = 1e-3;
@@ -34,7 +42,7 @@ World settledPile(std::size_t count) {
   buildPile(w, spec);
   for (int k = 0; k < 10000; ++k) {
     w.step();
-    if (k > 500 && maxSpeed(w) < 0.01) break;
+    if (k > 500 && maxSpeed(w) < 0.01 && maxRimSpeed(w) < 0.01) break;
   }
   return w;
 }
@@ -42,7 +50,8 @@ World settledPile(std::size_t count) {
 TEST(Sleep, ASettledPileSleepsHoldsStillAndWakesWarm) {
   World w = settledPile(300);
   const std::size_t n = w.particles().size();
-  ASSERT_LT(maxSpeed(w), 0.02) << "the pile did not settle";
+  ASSERT_LT(maxSpeed(w), 0.01) << "the pile did not settle";
+  ASSERT_LT(maxRimSpeed(w), 0.01) << "the pile did not settle (a particle still rolls)";
   const std::size_t awake_contacts = w.sphereContacts().size();
   ASSERT_GT(awake_contacts, n);  // a pile: more contacts than particles
 

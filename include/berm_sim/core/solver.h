@@ -115,19 +115,54 @@ struct JointRow {
   }
 };
 
+/// Lanes per SphereBatch: contacts solved together by one vector kernel.
+constexpr int kSphereBatchLanes = 4;
+
+/// kSphereBatchLanes sphere contacts of one colour laid out field by field
+/// (structure of arrays), the solver-side copy that the parallel sweep
+/// streams through: one contiguous, aligned block per batch, and no field the
+/// kernel does not read. Lanes beyond `lanes` are padding (zero
+/// coefficients, never written back). Fields as in SphereContact.
+struct alignas(64) SphereBatch {
+  static constexpr int W = kSphereBatchLanes;
+  double n[3][W], t1[3][W], t2[3][W];
+  double ra[W], rb[W];
+  double ub[3][W], wb[3][W];
+  double rhs_n[W], sigma_n[W], inv_dn[W], dn[W];
+  double sigma_t[W], inv_dt[W], dt[W];
+  double sigma_r[W], inv_dr[W], dr[W];
+  double mu[W], rolling_bound[W];
+  double lambda[6][W];
+  std::uint32_t a[W], b[W];
+  std::uint8_t b_particle[W];
+  std::uint8_t lanes = 0;
+
+  /// Copies contact c into lane l (l == lanes appends).
+  void set(int l, const SphereContact& c);
+  /// Copies lane l's impulses back to c.
+  void getImpulses(int l, SphereContact& c) const;
+};
+
 /// Everything a solver works on for one step.
 struct SolverProblem {
   SolverBodies* bodies = nullptr;
   std::vector<JointRow>* joint_rows = nullptr;  // equality rows first
   std::uint32_t num_equality_rows = 0;
   std::vector<BodyContact>* body_contacts = nullptr;
+  /// The parallel part of the sphere contacts, packed by colour: colour k is
+  /// (*sphere_batches)[batch_begin[k] .. batch_begin[k+1]); no two contacts
+  /// of a colour share a movable particle. May be null (no colours). The
+  /// colours are swept in order; the first parallel_colors of them with all
+  /// threads (a barrier after each), the rest by one thread.
+  std::vector<SphereBatch>* sphere_batches = nullptr;
+  std::vector<std::uint32_t> batch_begin;
+  std::uint32_t parallel_colors = 0;
+  /// The other sphere contacts, solved serially in index order after the
+  /// batches of every sweep.
   std::vector<SphereContact>* sphere_contacts = nullptr;
-  /// Sphere contact indices grouped by colour: order[color_begin[k] ..
-  /// color_begin[k+1]) is colour k; order[serial_begin ..] runs serially.
-  /// An empty order means all sphere contacts run serially in index order.
-  std::vector<std::uint32_t> order;
-  std::vector<std::uint32_t> color_begin;
-  std::uint32_t serial_begin = 0;
+
+  std::uint32_t numColors() const { return batch_begin.empty() ? 0 : std::uint32_t(batch_begin.size() - 1); }
+  std::uint32_t numSphereContacts() const;
 };
 
 struct SolverSettings {
@@ -185,7 +220,11 @@ double solveJointRow(JointRow& r, SolverBodies& s);
 /// Applies a contact's stored impulses to the velocities (warm start).
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s);
 void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
-/// One colour-parallel sweep over the sphere contacts; returns the max change.
+/// One sweep over the sphere contacts: the batches colour by colour (in
+/// parallel within a colour), then the serial ones; returns the max change.
 double sweepSphereContacts(SolverProblem& p, int threads);
+/// The vector kernel over batches [begin, end) of one colour; returns the
+/// max change (solver_batch.cpp).
+double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, SolverBodies& s);
 
 }  // namespace berm_sim

@@ -193,8 +193,10 @@ class World {
   std::vector<std::uint32_t> query_;
   std::vector<std::uint8_t> pair_valid_;
   std::vector<SphereContact> pair_slots_;
-  std::vector<SphereContact> colored_contacts_;  // sphere contacts in colour order
-  std::vector<std::uint32_t> color_perm_;        // colored_contacts_[i] = sphere_contacts_[color_perm_[i]]  // one per candidate pair, never shrunk
+  std::vector<SphereBatch> sphere_batches_;      // the colours' sphere contacts, packed (solver.h)
+  std::vector<std::uint32_t> batch_source_;      // lane k*W+l of batch k is sphere_contacts_[batch_source_[...]]
+  std::vector<SphereContact> serial_contacts_;   // the serially solved sphere contacts
+  std::vector<std::uint32_t> serial_source_;     // serial_contacts_[i] = sphere_contacts_[serial_source_[i]]
   AabbTree shape_tree_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
   std::vector<std::uint64_t> color_masks_;

@@ -95,6 +95,8 @@ struct ScenarioResult {
   std::string resolution;
   double psd_scale = 1.0;
   std::size_t particles = 0;
+  double h_s = 0.0;               // time step [s]
+  int iterations = 0;             // most PGS sweeps per step
   CriteriaLines lines;
   CriteriaResult criteria;
   bool stopped = false;           // arrested: no longer approaching the berm

@@ -1,0 +1,138 @@
+// The batched sphere-contact kernel (SphereBatch, solver_batch.cpp) against
+// the scalar one (solveSphereContact): every lane must give the scalar
+// kernel's impulses and velocities bit for bit, for particle-particle and
+// particle-body contacts, with and without rolling resistance, with fixed
+// particles, sliding (friction on the Coulomb disc), separating and
+// penetrating contacts, and in a partly filled (padded) batch.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "berm_sim/core/solver.h"
+
+namespace berm_sim {
+namespace {
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool sameBits(const Vec3& a, const Vec3& b) {
+  return sameBits(a.x(), b.x()) && sameBits(a.y(), b.y()) && sameBits(a.z(), b.z());
+}
+
+/// 2 n entities: particle i's partner is particle n + i (so no two contacts
+/// share a movable particle, as within a colour).
+SolverBodies randomBodies(std::uint32_t n, std::mt19937_64& g) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SolverBodies s;
+  s.num_particles = 2 * n;
+  s.m.resize(2 * n);
+  s.movable.assign(2 * n, 1);
+  for (std::uint32_t i = 0; i < 2 * n; ++i) {
+    s.m[i].v = Vec3(u(g), u(g), u(g));
+    s.m[i].w = Vec3(u(g), u(g), u(g)) * 5.0;
+    s.m[i].inv_mass = 1.0 / (50.0 + 40.0 * u(g));
+    s.m[i].inv_inertia = s.m[i].inv_mass / (0.4 * 0.01);
+    if (i % 7 == 3) {  // a fixed particle
+      s.m[i].inv_mass = 0.0;
+      s.m[i].inv_inertia = 0.0;
+      s.movable[i] = 0;
+    }
+  }
+  return s;
+}
+
+SphereContact randomContact(std::uint32_t a, std::uint32_t b, int kind, std::mt19937_64& g) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
+  SphereContact c;
+  c.a = a;
+  c.b = b;
+  c.b_particle = kind % 3 != 0;  // every third against a (kinematic) body
+  c.n = Vec3(u(g), u(g), u(g)).normalized();
+  orthonormalBasis(c.n, c.t1, c.t2);
+  c.ra = 0.05 + 0.1 * p(g);
+  c.rb = c.b_particle ? 0.05 + 0.1 * p(g) : 0.0;
+  c.ub = Vec3(u(g), u(g), u(g));
+  c.wb = Vec3(u(g), u(g), u(g));
+  const double d = 0.02 + 0.03 * p(g);
+  c.rhs_n = 0.5 * u(g);  // separating or penetrating
+  c.sigma_n = 1e-6 * p(g);
+  c.dn = d + c.sigma_n;
+  c.inv_dn = 1.0 / c.dn;
+  c.sigma_t = 1e-8 * d;
+  c.dt = 3.5 * d + c.sigma_t;
+  c.inv_dt = 1.0 / c.dt;
+  c.sigma_r = 1e-8 * d;
+  c.dr = 50.0 * d + c.sigma_r;
+  c.inv_dr = 1.0 / c.dr;
+  c.mu = kind % 4 == 1 ? 0.05 : 0.6;           // some slide on the disc
+  c.rolling_bound = kind % 5 == 2 ? 0.0 : 0.2 * 0.07;  // some without rolling resistance
+  for (double& l : c.lambda) l = 0.3 * u(g);
+  c.lambda[0] = std::abs(c.lambda[0]);
+  return c;
+}
+
+TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
+  std::mt19937_64 g(7);
+  constexpr std::uint32_t n = 4 * 50 + 3;  // the last batch holds 3 of 4 lanes
+  SolverBodies scalar = randomBodies(n, g);
+  SolverBodies batched = scalar;
+  std::vector<SphereContact> cs;
+  for (std::uint32_t i = 0; i < n; ++i) cs.push_back(randomContact(i, n + i, static_cast<int>(i), g));
+
+  std::vector<SphereBatch> batches((n + kSphereBatchLanes - 1) / kSphereBatchLanes);
+  for (std::uint32_t i = 0; i < n; ++i) batches[i / kSphereBatchLanes].set(i % kSphereBatchLanes, cs[i]);
+  ASSERT_EQ(batches.back().lanes, n % kSphereBatchLanes);
+
+  // Three sweeps each, so that warm impulses and projections both occur.
+  std::vector<SphereContact> ref = cs;
+  double change_scalar = 0.0, change_batched = 0.0;
+  for (int sweep = 0; sweep < 3; ++sweep) {
+    change_scalar = 0.0;
+    for (auto& c : ref) change_scalar = std::max(change_scalar, solveSphereContact(c, scalar));
+    change_batched = sweepSphereBatches(batches.data(), batches.data() + batches.size(), batched);
+  }
+  EXPECT_TRUE(sameBits(change_scalar, change_batched)) << change_scalar << " vs " << change_batched;
+  EXPECT_GT(change_scalar, 0.0);
+
+  int projected = 0, sliding = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    SphereContact got = cs[i];
+    batches[i / kSphereBatchLanes].getImpulses(i % kSphereBatchLanes, got);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_TRUE(sameBits(got.lambda[k], ref[i].lambda[k]))
+          << "contact " << i << " row " << k << ": " << got.lambda[k] << " vs " << ref[i].lambda[k];
+    }
+    const double lt = std::hypot(ref[i].lambda[1], ref[i].lambda[2]);
+    if (ref[i].lambda[0] == 0.0) ++projected;
+    if (lt > 0.0 && std::abs(lt - ref[i].mu * ref[i].lambda[0]) < 1e-12 * (1.0 + lt)) ++sliding;
+  }
+  // The scene exercises the projections, not only the interior.
+  EXPECT_GT(projected, 5);
+  EXPECT_GT(sliding, 5);
+  for (std::uint32_t e = 0; e < 2 * n; ++e) {
+    EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
+    EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
+  }
+}
+
+TEST(SolverBatch, PaddingLanesWriteNothing) {
+  std::mt19937_64 g(11);
+  SolverBodies s = randomBodies(4, g);
+  const SolverBodies before = s;
+  SphereBatch b;
+  SphereContact c = randomContact(1, 5, 1, g);
+  c.inv_dn = c.inv_dt = c.inv_dr = 0.0;  // lane 0 changes nothing either
+  c.dn = c.dt = c.dr = 0.0;
+  for (double& l : c.lambda) l = 0.0;
+  b.set(0, c);
+  EXPECT_EQ(b.lanes, 1);
+  EXPECT_EQ(sweepSphereBatches(&b, &b + 1, s), 0.0);
+  for (std::size_t e = 0; e < s.size(); ++e) {
+    EXPECT_EQ(s.m[e].v, before.m[e].v);
+    EXPECT_EQ(s.m[e].w, before.m[e].w);
+  }
+}
+
+}  // namespace
+}  // namespace berm_sim
