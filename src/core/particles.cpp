@@ -1,6 +1,8 @@
 #include "berm_sim/core/particles.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 namespace berm_sim {
@@ -44,6 +46,52 @@ void Particles::clear() {
   inv_mass.clear();
   inv_inertia.clear();
   material.clear();
+}
+
+namespace {
+
+template <typename T>
+void permuteVector(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  std::vector<T> out(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
+  v.swap(out);
+}
+
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  const std::size_t n = size();
+  std::vector<std::uint8_t> seen(n, 0);
+  bool ok = order.size() == n;
+  for (std::size_t i = 0; ok && i < n; ++i) {
+    ok = order[i] < n && !seen[order[i]];
+    if (ok) seen[order[i]] = 1;
+  }
+  if (!ok) throw std::invalid_argument("Particles::permute: not a permutation of the particles");
+  permuteVector(x, order);
+  permuteVector(v, order);
+  permuteVector(w, order);
+  permuteVector(radius, order);
+  permuteVector(inv_mass, order);
+  permuteVector(inv_inertia, order);
+  permuteVector(material, order);
+}
+
+std::vector<std::uint32_t> longestAxisOrder(const Particles& p) {
+  const std::size_t n = p.size();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  if (n == 0) return order;
+  Vec3 lo = p.x[0], hi = p.x[0];
+  for (const Vec3& x : p.x) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  int axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return p.x[a][axis] < p.x[b][axis]; });
+  return order;
 }
 
 }  // namespace berm_sim

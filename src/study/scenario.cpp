@@ -277,6 +277,9 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
       saveBermState(spec.save_berm_file, st);
     }
   }
+  // Sorted along the berm: each solver thread gets a block of the berm of
+  // its own (particles.h).
+  world.particles().permute(longestAxisOrder(world.particles()));
   res.berm = g.type;
   res.height_m = g.height;
   res.top_width_m = g.top_width;

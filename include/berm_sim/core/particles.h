@@ -27,6 +27,18 @@ struct Particles {
                     const Vec3& vel = Vec3::Zero());
   double mass(std::size_t i) const { return inv_mass[i] > 0 ? 1.0 / inv_mass[i] : 0.0; }
   void clear();
+  /// Reorders the particles: new particle i is old particle order[i] (order
+  /// must be a permutation of 0 ... size() - 1; throws otherwise).
+  void permute(const std::vector<std::uint32_t>& order);
 };
+
+/// The particles sorted by their centre's coordinate along the longest side
+/// of their bounding box (ties keep their index order). The solver sweeps
+/// contacts in particle order and gives each thread a contiguous share of
+/// every colour, so in this order each thread works on its own slab of the
+/// particles, which stays in that core's cache instead of moving between
+/// cores after every colour. Measured on the default S2 berm (README,
+/// "Threads and reproducibility"); a Z order (Morton) curve did worse there.
+std::vector<std::uint32_t> longestAxisOrder(const Particles& p);
 
 }  // namespace berm_sim
