@@ -184,6 +184,7 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
   ended_ = false;
   next_output_ = 0.0;
   next_particles_ = 0.0;
+  next_progress_ = 0.5;
   particle_clouds_ = 0;
   trackers_ = WheelTrackers(run_->tyres().size());
   wall_start_ = ros::WallTime::now();
@@ -283,6 +284,13 @@ bool SimNode::stepOnce() {
   const bool more = run_->step();
   trackers_.update(*run_);
   if (recorder_ && more) recorder_->frame(*run_);
+  if (more && run_->time() >= next_progress_ - 1e-9) {
+    // A long run shows that it advances (every 0.5 s simulated).
+    const Body& chassis = run_->world().body(run_->truck().chassis());
+    ROS_INFO("berm_sim_node: t %.1f s simulated, truck %.1f km/h, %.0f s wall", run_->time(), chassis.v.norm() * 3.6,
+             (ros::WallTime::now() - wall_start_).toSec());
+    next_progress_ += 0.5;
+  }
   publishClock();
   publishAll(false);
   if (!more) endRun();

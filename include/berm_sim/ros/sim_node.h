@@ -105,6 +105,7 @@ class SimNode {
   bool paused_ = false, ended_ = false;
   double clock_offset_ = 1.0;  // /clock = offset + run time
   double next_output_ = 0.0, next_particles_ = 0.0;
+  double next_progress_ = 0.0;  // simulated time of the next progress line [s]
   double drive_torque_ = 0.0;
   WheelTrackers trackers_;
   berm_sim::RunResult last_result_;
