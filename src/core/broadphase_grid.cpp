@@ -135,19 +135,31 @@ void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const
   cellRange(box.lo, box.hi, c0, c1);
   const std::int64_t cells = (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
   if (cells > static_cast<std::int64_t>(mask_) + 1) {
-    // Box larger than the table: every bucket is hit anyway.
-    for (std::uint32_t b = 0; b <= mask_; ++b)
-      for (std::uint32_t p = bucket_begin_[b]; p < bucket_begin_[b + 1]; ++p) out.push_back(entry_particle_[p]);
-  } else {
-    for (auto ix = c0[0]; ix <= c1[0]; ++ix)
-      for (auto iy = c0[1]; iy <= c1[1]; ++iy)
-        for (auto iz = c0[2]; iz <= c1[2]; ++iz) {
-          const std::uint32_t b = bucketOf(ix, iy, iz);
-          for (std::uint32_t p = bucket_begin_[b]; p < bucket_begin_[b + 1]; ++p) out.push_back(entry_particle_[p]);
-        }
+    // Box larger than the table: every bucket is hit, so every particle
+    // (each has at least one entry) is a candidate, in index order.
+    out.resize(lo_.size());
+    std::iota(out.begin(), out.end(), 0u);
+    return;
   }
+  // Each particle once (a particle spans several cells): a stamp per
+  // particle instead of sorting every entry, then the (shorter) list of
+  // distinct particles sorted into index order.
+  if (stamp_.size() != lo_.size() || ++stamp_id_ == 0) {
+    stamp_.assign(lo_.size(), 0);
+    stamp_id_ = 1;
+  }
+  for (auto ix = c0[0]; ix <= c1[0]; ++ix)
+    for (auto iy = c0[1]; iy <= c1[1]; ++iy)
+      for (auto iz = c0[2]; iz <= c1[2]; ++iz) {
+        const std::uint32_t b = bucketOf(ix, iy, iz);
+        for (std::uint32_t p = bucket_begin_[b]; p < bucket_begin_[b + 1]; ++p) {
+          const std::uint32_t i = entry_particle_[p];
+          if (stamp_[i] == stamp_id_) continue;
+          stamp_[i] = stamp_id_;
+          out.push_back(i);
+        }
+      }
   std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 }  // namespace berm_sim

@@ -31,7 +31,8 @@ class ParticleGrid {
                  std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int threads);
 
   /// Particles entered in cells overlapping `box` (a superset of those whose
-  /// boxes overlap it), sorted and unique.
+  /// boxes overlap it), sorted and unique. Uses scratch space of the grid:
+  /// one query at a time.
   void query(const Aabb& box, std::vector<std::uint32_t>& out) const;
 
   double cellSize() const { return cell_; }
@@ -46,6 +47,8 @@ class ParticleGrid {
   std::vector<std::uint32_t> bucket_begin_;    // (nbuckets + 1)
   std::vector<std::uint32_t> entry_particle_;  // (entries) sorted by bucket, then particle
   std::vector<Vec3> lo_, hi_;                  // (n) inflated boxes
+  mutable std::vector<std::uint32_t> stamp_;   // (n) query(): the last query that listed the particle
+  mutable std::uint32_t stamp_id_ = 0;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> chunk_pairs_;
   std::vector<std::uint32_t> scratch_count_;
 };
