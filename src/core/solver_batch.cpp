@@ -218,18 +218,19 @@ void SphereBatch::set(int l, const SphereContact& c) {
   a[l] = c.a;
   b[l] = c.b;
   b_particle[l] = c.b_particle;
-  if (l == 0) {
-    // Padding lanes: zero coefficients on a real entity, never written.
-    for (int p = 1; p < W; ++p) {
-      for (int k = 0; k < 3; ++k) n[k][p] = t1[k][p] = t2[k][p] = ub[k][p] = wb[k][p] = 0.0;
-      ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = dn[p] = 0.0;
-      sigma_t[p] = inv_dt[p] = dt[p] = sigma_r[p] = inv_dr[p] = dr[p] = mu[p] = rolling_bound[p] = 0.0;
-      for (int k = 0; k < 6; ++k) lambda[k][p] = 0.0;
-      a[p] = b[p] = c.a;
-      b_particle[p] = 0;
-    }
-  }
   lanes = static_cast<std::uint8_t>(std::max<int>(lanes, l + 1));
+}
+
+void SphereBatch::pad() {
+  // Zero coefficients on a real entity; padding lanes are never written back.
+  for (int p = lanes; p < W; ++p) {
+    for (int k = 0; k < 3; ++k) n[k][p] = t1[k][p] = t2[k][p] = ub[k][p] = wb[k][p] = 0.0;
+    ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = dn[p] = 0.0;
+    sigma_t[p] = inv_dt[p] = dt[p] = sigma_r[p] = inv_dr[p] = dr[p] = mu[p] = rolling_bound[p] = 0.0;
+    for (int k = 0; k < 6; ++k) lambda[k][p] = 0.0;
+    a[p] = b[p] = a[0];
+    b_particle[p] = 0;
+  }
 }
 
 void SphereBatch::getImpulses(int l, SphereContact& c) const {

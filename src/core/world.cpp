@@ -829,6 +829,9 @@ void World::solveMain() {
     sphere_batches_[slot / W].set(static_cast<int>(slot % W), c);
     batch_source_[slot] = i;
   }
+  for (SphereBatch& batch : sphere_batches_) {
+    if (batch.lanes < W) batch.pad();  // the last batch of a colour
+  }
   problem_.bodies = &sb_;
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;

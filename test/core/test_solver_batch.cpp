@@ -83,6 +83,7 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   std::vector<SphereBatch> batches((n + kSphereBatchLanes - 1) / kSphereBatchLanes);
   for (std::uint32_t i = 0; i < n; ++i) batches[i / kSphereBatchLanes].set(i % kSphereBatchLanes, cs[i]);
   ASSERT_EQ(batches.back().lanes, n % kSphereBatchLanes);
+  batches.back().pad();
 
   // Three sweeps each, so that warm impulses and projections both occur.
   std::vector<SphereContact> ref = cs;
@@ -126,6 +127,7 @@ TEST(SolverBatch, PaddingLanesWriteNothing) {
   c.dn = c.dt = c.dr = 0.0;
   for (double& l : c.lambda) l = 0.0;
   b.set(0, c);
+  b.pad();
   EXPECT_EQ(b.lanes, 1);
   EXPECT_EQ(sweepSphereBatches(&b, &b + 1, s), 0.0);
   for (std::size_t e = 0; e < s.size(); ++e) {

@@ -139,6 +139,9 @@ struct alignas(64) SphereBatch {
 
   /// Copies contact c into lane l (l == lanes appends).
   void set(int l, const SphereContact& c);
+  /// Makes the lanes from `lanes` on padding; call it once lanes 0 ...
+  /// lanes - 1 are set, before a sweep, if lanes < W.
+  void pad();
   /// Copies lane l's impulses back to c.
   void getImpulses(int l, SphereContact& c) const;
 };
