@@ -786,32 +786,24 @@ void World::solveMain() {
   // first (swept in parallel), then the small ones (swept by one thread).
   // The threshold is a constant, so the order does not depend on threads.
   constexpr std::uint32_t kMinParallelColor = 256;
-  int rank[64];
-  std::uint32_t ncolors = 0, nparallel = 0;
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < 64; ++k) {
-      const bool large = color_count_[k] >= kMinParallelColor;
-      if (color_count_[k] == 0 || large != (pass == 0)) continue;
-      rank[k] = static_cast<int>(ncolors++);
-      if (large) ++nparallel;
-    }
-  }
   // The sweeps stream through a solver-side copy in that order: each
   // colour's contacts packed kSphereBatchLanes to a batch (structure of
   // arrays, solver.h), the contacts beyond 64 colours in a plain list;
   // impulses are copied back to the key-ordered list after the solve.
   constexpr std::uint32_t W = kSphereBatchLanes;
-  std::uint32_t first_lane[64];
-  problem_.batch_begin.assign(ncolors + 1, 0);
-  problem_.parallel_colors = nparallel;
-  for (int k = 0; k < 64; ++k) {
-    if (color_count_[k] == 0) continue;
-    problem_.batch_begin[rank[k] + 1] = (color_count_[k] + W - 1) / W;
+  std::uint32_t first_lane[64];  // next lane of each colour
+  problem_.batch_begin.assign(1, 0);
+  problem_.parallel_colors = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k < 64; ++k) {
+      const bool large = color_count_[k] >= kMinParallelColor;
+      if (color_count_[k] == 0 || large != (pass == 0)) continue;
+      first_lane[k] = problem_.batch_begin.back() * W;
+      problem_.batch_begin.push_back(problem_.batch_begin.back() + (color_count_[k] + W - 1) / W);
+      if (large) ++problem_.parallel_colors;
+    }
   }
-  for (std::uint32_t r = 0; r < ncolors; ++r) problem_.batch_begin[r + 1] += problem_.batch_begin[r];
-  for (int k = 0; k < 64; ++k) {
-    if (color_count_[k]) first_lane[k] = problem_.batch_begin[rank[k]] * W;
-  }
+  const std::uint32_t ncolors = problem_.numColors();
   const std::uint32_t nbatches = problem_.batch_begin[ncolors];
   sphere_batches_.resize(nbatches);
   batch_source_.assign(std::size_t(nbatches) * W, 0);

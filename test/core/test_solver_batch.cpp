@@ -118,21 +118,27 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
 }
 
 TEST(SolverBatch, PaddingLanesWriteNothing) {
+  // One real contact in a batch of four: the three padding lanes sit on the
+  // same particle with zero coefficients. Written back, they would put that
+  // particle's velocity from before the update over lane 0's result.
   std::mt19937_64 g(11);
-  SolverBodies s = randomBodies(4, g);
-  const SolverBodies before = s;
-  SphereBatch b;
+  SolverBodies batched = randomBodies(4, g);
+  const SolverBodies before = batched;
+  SolverBodies scalar = batched;
   SphereContact c = randomContact(1, 5, 1, g);
-  c.inv_dn = c.inv_dt = c.inv_dr = 0.0;  // lane 0 changes nothing either
-  c.dn = c.dt = c.dr = 0.0;
-  for (double& l : c.lambda) l = 0.0;
+  c.rhs_n = 0.4;  // approaching: lane 0 changes both particles
+  SphereContact ref = c;
+  SphereBatch b;
   b.set(0, c);
   b.pad();
   EXPECT_EQ(b.lanes, 1);
-  EXPECT_EQ(sweepSphereBatches(&b, &b + 1, s), 0.0);
-  for (std::size_t e = 0; e < s.size(); ++e) {
-    EXPECT_EQ(s.m[e].v, before.m[e].v);
-    EXPECT_EQ(s.m[e].w, before.m[e].w);
+  const double change = sweepSphereBatches(&b, &b + 1, batched);
+  EXPECT_TRUE(sameBits(change, solveSphereContact(ref, scalar)));
+  EXPECT_GT(change, 0.0);
+  EXPECT_NE(batched.m[1].v, before.m[1].v);
+  for (std::size_t e = 0; e < batched.size(); ++e) {
+    EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
+    EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
   }
 }
 
