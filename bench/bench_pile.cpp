@@ -22,7 +22,8 @@ namespace {
                "usage: bench_pile [--input FILE | --count N --seed S] [--box-side L] [--sim-time T]\n"
                "                  [--measure-from T0] [--threads K] [--h H] [--iterations I]\n"
                "                  [--tolerance TOL] [--d-min D] [--d-max D] [--exponent K] [--scene NAME]\n"
-               "                  [--h-settled H]  (time step from --measure-from on)\n",
+               "                  [--h-settled H]  (time step from --measure-from on)\n"
+               "                  [--pair-skin S]  (Verlet skin of the broad phase [m]; 0: rebuild every step)\n",
                why);
   std::exit(2);
 }
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     else if (a == "--d-max") spec.d_max = num();
     else if (a == "--exponent") spec.exponent = num();
     else if (a == "--scene") scene = next();
+    else if (a == "--pair-skin") ws.pair_skin = num();
     else if (a == "--help" || a == "-h") usage("help");
     else usage(("unknown option " + a).c_str());
   }
@@ -108,6 +110,7 @@ int main(int argc, char** argv) {
   const double h_measure = h_settled > 0.0 ? h_settled : ws.h;
   const int steps = measure_step + static_cast<int>(std::lround((sim_time - measure_from) / h_measure));
   double vmax = 0.0;  // largest particle speed in the measured phase [m/s]
+  double collide_measured = 0.0, rebuilds = 0.0;
   double wall_measured = 0.0, solve_measured = 0.0, contact_iterations = 0.0, iterations_sum = 0.0, contacts_sum = 0.0, residual = 0.0;
   int measured = 0;
   double sim_measured = 0.0;
@@ -124,6 +127,8 @@ int main(int argc, char** argv) {
         const auto& st = w.stats();
         wall_measured += dt;
         solve_measured += st.wall_iterate_s;
+        collide_measured += st.wall_collide_s;
+        rebuilds += st.pairs_rebuilt ? 1.0 : 0.0;
         sim_measured += w.settings().h;
         contact_iterations += double(st.solve.iterations) * (st.solve.sphere_contacts + st.solve.body_contacts);
         iterations_sum += st.solve.iterations;
@@ -148,12 +153,13 @@ int main(int argc, char** argv) {
   const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::printf(
       "{\"scene\": \"%s\", \"particles\": %zu, \"contacts\": %.0f, \"pgs_iterations\": %.1f, \"threads\": %d, "
-      "\"h_s\": %g, \"h_settled_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
+      "\"h_s\": %g, \"h_settled_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"collide_wall_s_per_step\": %.6g, \"pair_rebuild_fraction\": %.4g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
       "\"peak_rss_mb\": %.1f, \"final_kinetic_energy_j\": %.6g, \"pile_height_m\": %.4f, \"residual\": %.3g, "
       "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"max_speed_m_s\": %.3g, \"h_limit_s\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
       scene.c_str(), w.particles().size(), measured ? contacts_sum / measured : 0.0,
       measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, h_measure, measured ? wall_measured / measured : 0.0,
-      measured ? solve_measured / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
+      measured ? solve_measured / measured : 0.0, measured ? collide_measured / measured : 0.0,
+      measured ? rebuilds / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
       peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), vmax,
       ndemMaxTimeStep(*std::min_element(w.particles().radius.begin(), w.particles().radius.end()) * 2.0, vmax), wall_total, sim_time,
       measure_from);

@@ -233,35 +233,77 @@ void World::collide() {
   collideBodyShapes();
 }
 
+bool World::pairListStale(double grid_margin, double skin) const {
+  const std::size_t np = particles_.size();
+  if (pairs_x_.size() != np || grid_margin != pairs_margin_ || skin != pairs_skin_ ||
+      settings_.grid_cell != pairs_cell_)
+    return true;
+  const double limit2 = 0.25 * skin * skin;
+  for (std::size_t i = 0; i < np; ++i) {
+    if (particles_.radius[i] != pairs_r_[i]) return true;
+    if ((particles_.x[i] - pairs_x_[i]).squaredNorm() > limit2) return true;
+  }
+  return false;
+}
+
 void World::collideParticlePairs() {
   const std::size_t np = particles_.size();
   if (np < 2) {
     // The grid is still built: shape queries use it.
     grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, settings_.threads);
+    pairs_.clear();
+    pairs_x_.clear();
+    stats_.pairs_rebuilt = true;
     return;
   }
-  double rmax = 0.0;
-  for (double r : particles_.radius) rmax = std::max(rmax, r);
+  double rmax = 0.0, rsum = 0.0;
+  for (double r : particles_.radius) {
+    rmax = std::max(rmax, r);
+    rsum += r;
+  }
   const double grid_margin = margin(rmax);
-  grid_.build(particles_.x, particles_.radius, grid_margin, settings_.grid_cell, settings_.threads);
-  grid_.findPairs(particles_.x, particles_.radius, grid_margin, pairs_, settings_.threads);
-  // Contacts are made in parallel into one slot per candidate pair, then
-  // compacted in pair order: the list is the same for any thread count.
+  const double skin = settings_.pair_skin >= 0.0 ? settings_.pair_skin : 0.1 * rsum / np;
+  // Verlet list: a pair closer than r_i + r_j + margin now was closer than
+  // r_i + r_j + margin + skin when the list was built, as long as neither
+  // particle moved more than skin / 2 since; the grid's boxes, inflated by
+  // the same half skin, still cover every particle for the shape queries.
+  if (pairListStale(grid_margin, skin)) {
+    grid_.build(particles_.x, particles_.radius, grid_margin + skin, settings_.grid_cell, settings_.threads);
+    grid_.findPairs(particles_.x, particles_.radius, grid_margin + skin, pairs_, settings_.threads);
+    pairs_x_ = particles_.x;
+    pairs_r_ = particles_.radius;
+    pairs_margin_ = grid_margin;
+    pairs_skin_ = skin;
+    pairs_cell_ = settings_.grid_cell;
+    stats_.pairs_rebuilt = true;
+  }
+  stats_.candidate_pairs = static_cast<std::uint32_t>(pairs_.size());
+  // Each candidate is tested in parallel, the hits are listed in pair order
+  // and their contacts made in parallel into place: the list is the same for
+  // any thread count.
   const std::int64_t npairs = static_cast<std::int64_t>(pairs_.size());
-  pair_slots_.resize(npairs);
-  pair_valid_.assign(npairs, 0);
+  pair_cp_.resize(npairs);
+  pair_valid_.resize(npairs);
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npairs > 4096)
   for (std::int64_t k = 0; k < npairs; ++k) {
     const auto [i, j] = pairs_[k];
-    if (!sb_.movable[i] && !sb_.movable[j]) continue;
     const double ri = particles_.radius[i], rj = particles_.radius[j];
-    ContactPoint cp;
-    if (!collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj, margin(std::min(ri, rj)), &cp)) continue;
-    makeSphereContact(i, j, true, 0, 0, cp, particles_.material[j], rj, pair_slots_[k]);
-    pair_valid_[k] = 1;
+    pair_valid_[k] = (sb_.movable[i] || sb_.movable[j]) &&
+                     collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj,
+                                         margin(std::min(ri, rj)), &pair_cp_[k]);
   }
+  pair_hits_.clear();
   for (std::int64_t k = 0; k < npairs; ++k) {
-    if (pair_valid_[k]) sphere_contacts_.push_back(pair_slots_[k]);
+    if (pair_valid_[k]) pair_hits_.push_back(static_cast<std::uint32_t>(k));
+  }
+  const std::int64_t nhits = static_cast<std::int64_t>(pair_hits_.size());
+  sphere_contacts_.resize(nhits);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nhits > 2048)
+  for (std::int64_t m = 0; m < nhits; ++m) {
+    const std::uint32_t k = pair_hits_[m];
+    const auto [i, j] = pairs_[k];
+    makeSphereContact(i, j, true, 0, 0, pair_cp_[k], particles_.material[j], particles_.radius[j],
+                      sphere_contacts_[m]);
   }
 }
 

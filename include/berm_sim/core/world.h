@@ -52,6 +52,8 @@ struct StepStats {
   std::uint32_t warm_started = 0;
   double max_penetration = 0.0;  // [m]
   std::uint32_t sleeping = 0;    // frozen particles (Settings::sleep_speed)
+  bool pairs_rebuilt = false;    // the particle grid and candidate pairs were rebuilt this step
+  std::uint32_t candidate_pairs = 0;  // particle pairs tested exactly this step
   double kinetic_energy = 0.0;   // [J]
   double wall_collide_s = 0.0;  // contact generation [s]
   double wall_solve_s = 0.0;    // rows, impact stage, warm start and solve [s]
@@ -75,6 +77,14 @@ class World {
     double margin_per_radius = 0.05;  // plus this fraction of the smaller radius
     double friction_regularization = 1e-8;  // Sigma of friction/rolling rows, relative to diag
     double grid_cell = 0.0;           // particle grid cell [m]; 0 = automatic
+    /// Verlet skin of the particle broad phase [m]: the grid and the list of
+    /// candidate pairs are built for pairs closer than the contact margin
+    /// plus this skin, and kept until some particle has moved more than half
+    /// of it (or a radius or the particle count changed). Every step still
+    /// tests each candidate exactly, so the contacts (and their order) are
+    /// the same as with a rebuild every step. < 0: automatic (0.1 x the mean
+    /// radius); 0: rebuild every step.
+    double pair_skin = -1.0;
     int threads = 1;
     bool warm_start = true;
     std::string solver = "hybrid";    // "hybrid" or "pgs"
@@ -143,6 +153,7 @@ class World {
   void prepareBodies();
   void collide();
   void collideParticlePairs();
+  bool pairListStale(double grid_margin, double skin) const;
   void collideParticleShapes();
   void collideBodyShapes();
   void buildRows();
@@ -180,7 +191,10 @@ class World {
   // Per-step scratch, reused so that steady stepping does not allocate.
   ParticleGrid grid_;
   SolverBodies sb_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;  // candidate pairs (Settings::pair_skin)
+  std::vector<Vec3> pairs_x_;       // particle centres when pairs_ and grid_ were built
+  std::vector<double> pairs_r_;     // ... and radii
+  double pairs_margin_ = -1.0, pairs_skin_ = -1.0, pairs_cell_ = -1.0;  // ... and settings
   std::vector<SphereContact> sphere_contacts_, sphere_scratch_;
   std::vector<BodyContact> body_contacts_;
   std::vector<JointRow> joint_rows_;
@@ -191,8 +205,9 @@ class World {
   std::vector<BodyContact> impact_body_contacts_;
   std::vector<JointRow> impact_rows_;
   std::vector<std::uint32_t> query_;
-  std::vector<std::uint8_t> pair_valid_;
-  std::vector<SphereContact> pair_slots_;
+  std::vector<std::uint8_t> pair_valid_;      // (candidate pairs) the pair touches
+  std::vector<ContactPoint> pair_cp_;         // (candidate pairs) ... there
+  std::vector<std::uint32_t> pair_hits_;      // the touching candidates, in pair order
   std::vector<SphereBatch> sphere_batches_;      // the colours' sphere contacts, packed (solver.h)
   std::vector<std::uint32_t> batch_source_;      // lane k*W+l of batch k is sphere_contacts_[batch_source_[...]]
   std::vector<SphereContact> serial_contacts_;   // the serially solved sphere contacts
