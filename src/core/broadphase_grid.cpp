@@ -131,21 +131,26 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
 
 void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const {
   out.clear();
+  const std::size_t n = lo_.size();
+  auto overlaps = [&](std::uint32_t i) {
+    return (lo_[i].array() <= box.hi.array()).all() && (hi_[i].array() >= box.lo.array()).all();
+  };
   std::int64_t c0[3], c1[3];
   cellRange(box.lo, box.hi, c0, c1);
   const std::int64_t cells = (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
-  if (cells > static_cast<std::int64_t>(mask_) + 1) {
-    // Box larger than the table: every bucket is hit, so every particle
-    // (each has at least one entry) is a candidate, in index order.
-    out.resize(lo_.size());
-    std::iota(out.begin(), out.end(), 0u);
+  if (cells > static_cast<std::int64_t>(mask_) + 1 || cells > static_cast<std::int64_t>(n / 4)) {
+    // A box of many cells (a truck body over a small berm): testing every
+    // particle's box is cheaper than walking the cells, and gives the index
+    // order directly.
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (overlaps(i)) out.push_back(i);
     return;
   }
   // Each particle once (a particle spans several cells): a stamp per
   // particle instead of sorting every entry, then the (shorter) list of
-  // distinct particles sorted into index order.
-  if (stamp_.size() != lo_.size() || ++stamp_id_ == 0) {
-    stamp_.assign(lo_.size(), 0);
+  // distinct particles whose boxes overlap, sorted into index order.
+  if (stamp_.size() != n || ++stamp_id_ == 0) {
+    stamp_.assign(n, 0);
     stamp_id_ = 1;
   }
   for (auto ix = c0[0]; ix <= c1[0]; ++ix)
@@ -156,7 +161,7 @@ void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const
           const std::uint32_t i = entry_particle_[p];
           if (stamp_[i] == stamp_id_) continue;
           stamp_[i] = stamp_id_;
-          out.push_back(i);
+          if (overlaps(i)) out.push_back(i);
         }
       }
   std::sort(out.begin(), out.end());

@@ -30,9 +30,8 @@ class ParticleGrid {
   void findPairs(const std::vector<Vec3>& x, const std::vector<double>& r, double margin,
                  std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int threads);
 
-  /// Particles entered in cells overlapping `box` (a superset of those whose
-  /// boxes overlap it), sorted and unique. Uses scratch space of the grid:
-  /// one query at a time.
+  /// Particles whose (inflated) boxes of the last build() overlap `box`,
+  /// sorted and unique. Uses scratch space of the grid: one query at a time.
   void query(const Aabb& box, std::vector<std::uint32_t>& out) const;
 
   double cellSize() const { return cell_; }
