@@ -155,13 +155,13 @@ int main(int argc, char** argv) {
       "{\"scene\": \"%s\", \"particles\": %zu, \"contacts\": %.0f, \"pgs_iterations\": %.1f, \"threads\": %d, "
       "\"h_s\": %g, \"h_settled_s\": %g, \"wall_s_per_step\": %.6g, \"solve_wall_s_per_step\": %.6g, \"collide_wall_s_per_step\": %.6g, \"pair_rebuild_fraction\": %.4g, \"contact_iterations_per_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
       "\"peak_rss_mb\": %.1f, \"final_kinetic_energy_j\": %.6g, \"pile_height_m\": %.4f, \"residual\": %.3g, "
-      "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"max_speed_m_s\": %.3g, \"h_limit_s\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g}\n",
+      "\"tolerance\": %g, \"max_overlap_m\": %.3g, \"max_speed_m_s\": %.3g, \"h_limit_s\": %.3g, \"wall_total_s\": %.2f, \"sim_time_s\": %g, \"measure_from_s\": %g, \"state_hash\": \"%016llx\"}\n",
       scene.c_str(), w.particles().size(), measured ? contacts_sum / measured : 0.0,
       measured ? iterations_sum / measured : 0.0, ws.threads, ws.h, h_measure, measured ? wall_measured / measured : 0.0,
       measured ? solve_measured / measured : 0.0, measured ? collide_measured / measured : 0.0,
       measured ? rebuilds / measured : 0.0, solve_measured > 0 ? contact_iterations / solve_measured : 0.0, sim_measured > 0 ? wall_measured / sim_measured : 0.0,
       peakRssMb(), w.kineticEnergy(), pileHeight(w), residual, ws.tolerance, maxOverlap(w), vmax,
       ndemMaxTimeStep(*std::min_element(w.particles().radius.begin(), w.particles().radius.end()) * 2.0, vmax), wall_total, sim_time,
-      measure_from);
+      measure_from, static_cast<unsigned long long>(w.stateHash()));
   return 0;
 }

@@ -170,7 +170,7 @@ void jointRows(const Joint& j, const Body& a, const Body& b, double tau,
       // with d/dt(a . b_z) = (w_b - w_a) . (b_z x a).
       const Vec3 bz = f.rb.col(2);
       for (const Vec3& e : {ax, ay}) {
-        JointRowSpec r;
+        JointRowSpec r{};
         const Vec3 jac = bz.cross(e);
         r.la = Vec3::Zero();
         r.aa = -jac;

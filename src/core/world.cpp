@@ -225,7 +225,8 @@ void World::prepareBodies() {
 // --------------------------------------------------------------- collide ----
 
 void World::collide() {
-  sphere_contacts_.clear();
+  // sphere_contacts_ is sized by collideParticlePairs: it keeps the records
+  // of the last step (each is overwritten whole) instead of constructing them.
   body_contacts_.clear();
   collideParticlePairs();
   num_pp_contacts_ = static_cast<std::uint32_t>(sphere_contacts_.size());
@@ -251,6 +252,7 @@ void World::collideParticlePairs() {
   if (np < 2) {
     // The grid is still built: shape queries use it.
     grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, settings_.threads);
+    sphere_contacts_.clear();
     pairs_.clear();
     pairs_x_.clear();
     stats_.pairs_rebuilt = true;

@@ -33,13 +33,13 @@ inline Mat3 skew(const Vec3& a) {
 
 /// Two unit vectors t1, t2 completing n to a right-handed orthonormal basis.
 inline void orthonormalBasis(const Vec3& n, Vec3& t1, Vec3& t2) {
-  // Frisvad-style branch on the largest component keeps the basis continuous
-  // for the common near-vertical normals.
-  if (std::abs(n.x()) > 0.57735) {
-    t1 = Vec3(n.y(), -n.x(), 0.0).normalized();
-  } else {
-    t1 = Vec3(0.0, n.z(), -n.y()).normalized();
-  }
+  // Frisvad-style choice on the largest component keeps the basis continuous
+  // for the common near-vertical normals. Selected component by component
+  // (no branch: contact normals in a pile point every way, and a
+  // mispredicted branch cost more than the arithmetic).
+  const bool x_large = std::abs(n.x()) > 0.57735;
+  const Vec3 u(x_large ? n.y() : 0.0, x_large ? -n.x() : n.z(), x_large ? 0.0 : -n.y());
+  t1 = u.normalized();
   t2 = n.cross(t1);
 }
 
