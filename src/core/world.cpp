@@ -234,12 +234,12 @@ void World::collide() {
   collideBodyShapes();
 }
 
-bool World::pairListStale(double grid_margin, double skin) const {
+bool World::pairListStale(double grid_margin) const {
   const std::size_t np = particles_.size();
-  if (pairs_x_.size() != np || grid_margin != pairs_margin_ || skin != pairs_skin_ ||
+  if (pairs_x_.size() != np || grid_margin != pairs_margin_ || settings_.pair_skin != pairs_setting_ ||
       settings_.grid_cell != pairs_cell_)
     return true;
-  const double limit2 = 0.25 * skin * skin;
+  const double limit2 = 0.25 * pairs_skin_ * pairs_skin_;
   for (std::size_t i = 0; i < np; ++i) {
     if (particles_.radius[i] != pairs_r_[i]) return true;
     if ((particles_.x[i] - pairs_x_[i]).squaredNorm() > limit2) return true;
@@ -258,24 +258,34 @@ void World::collideParticlePairs() {
     stats_.pairs_rebuilt = true;
     return;
   }
-  double rmax = 0.0, rsum = 0.0;
-  for (double r : particles_.radius) {
-    rmax = std::max(rmax, r);
-    rsum += r;
-  }
+  double rmax = 0.0;
+  for (double r : particles_.radius) rmax = std::max(rmax, r);
   const double grid_margin = margin(rmax);
-  const double skin = settings_.pair_skin >= 0.0 ? settings_.pair_skin : 0.1 * rsum / np;
   // Verlet list: a pair closer than r_i + r_j + margin now was closer than
   // r_i + r_j + margin + skin when the list was built, as long as neither
   // particle moved more than skin / 2 since; the grid's boxes, inflated by
   // the same half skin, still cover every particle for the shape queries.
-  if (pairListStale(grid_margin, skin)) {
+  if (pairListStale(grid_margin)) {
+    double skin = settings_.pair_skin;
+    if (skin < 0.0) {
+      // Automatic: a tenth of the mean radius, or what the fastest particle
+      // covers in 8 steps (rock thrown off by the truck), at most the mean
+      // radius.
+      double rsum = 0.0, v2max = 0.0;
+      for (std::size_t i = 0; i < np; ++i) {
+        rsum += particles_.radius[i];
+        v2max = std::max(v2max, particles_.v[i].squaredNorm());
+      }
+      const double r_mean = rsum / np;
+      skin = std::min(r_mean, std::max(0.1 * r_mean, 8.0 * settings_.h * std::sqrt(v2max)));
+    }
     grid_.build(particles_.x, particles_.radius, grid_margin + skin, settings_.grid_cell, settings_.threads);
     grid_.findPairs(particles_.x, particles_.radius, grid_margin + skin, pairs_, settings_.threads);
     pairs_x_ = particles_.x;
     pairs_r_ = particles_.radius;
     pairs_margin_ = grid_margin;
     pairs_skin_ = skin;
+    pairs_setting_ = settings_.pair_skin;
     pairs_cell_ = settings_.grid_cell;
     stats_.pairs_rebuilt = true;
   }

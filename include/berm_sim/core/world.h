@@ -82,8 +82,9 @@ class World {
     /// plus this skin, and kept until some particle has moved more than half
     /// of it (or a radius or the particle count changed). Every step still
     /// tests each candidate exactly, so the contacts (and their order) are
-    /// the same as with a rebuild every step. < 0: automatic (0.1 x the mean
-    /// radius); 0: rebuild every step.
+    /// the same as with a rebuild every step. < 0: automatic, chosen at each
+    /// rebuild: 0.1 x the mean radius, or 8 h x the largest particle speed
+    /// if that is more, at most the mean radius; 0: rebuild every step.
     double pair_skin = -1.0;
     int threads = 1;
     bool warm_start = true;
@@ -153,7 +154,7 @@ class World {
   void prepareBodies();
   void collide();
   void collideParticlePairs();
-  bool pairListStale(double grid_margin, double skin) const;
+  bool pairListStale(double grid_margin) const;
   void collideParticleShapes();
   void collideBodyShapes();
   void buildRows();
@@ -194,7 +195,7 @@ class World {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;  // candidate pairs (Settings::pair_skin)
   std::vector<Vec3> pairs_x_;       // particle centres when pairs_ and grid_ were built
   std::vector<double> pairs_r_;     // ... and radii
-  double pairs_margin_ = -1.0, pairs_skin_ = -1.0, pairs_cell_ = -1.0;  // ... and settings
+  double pairs_margin_ = -1.0, pairs_skin_ = -1.0, pairs_setting_ = -2.0, pairs_cell_ = -1.0;  // ... and settings
   std::vector<SphereContact> sphere_contacts_, sphere_scratch_;
   std::vector<BodyContact> body_contacts_;
   std::vector<JointRow> joint_rows_;
