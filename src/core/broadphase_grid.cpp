@@ -138,10 +138,11 @@ void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const
   std::int64_t c0[3], c1[3];
   cellRange(box.lo, box.hi, c0, c1);
   const std::int64_t cells = (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
-  if (cells > static_cast<std::int64_t>(mask_) + 1 || cells > static_cast<std::int64_t>(n / 4)) {
+  if (cells > static_cast<std::int64_t>(n / 4)) {
     // A box of many cells (a truck body over a small berm): testing every
     // particle's box is cheaper than walking the cells, and gives the index
-    // order directly.
+    // order directly. (This also covers a box of more cells than the table
+    // has buckets: the table has at least twice as many buckets as entries.)
     for (std::uint32_t i = 0; i < n; ++i)
       if (overlaps(i)) out.push_back(i);
     return;
