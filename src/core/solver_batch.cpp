@@ -10,9 +10,18 @@
 // the batching changes speed, not results. Row maths: Servin et al. 2014
 // (IJNME 97), velocity-based NDEM with SPOOK rows (Lacoursiere 2007).
 //
+// The batch stores only what is not cheap to derive (solver.h): t2 = n x t1,
+// the friction and rolling regularisations and the residual scales are
+// rebuilt from the masses with the arithmetic of setSphereContactFrame and
+// setSphereContactDiagonals (defined here, so that both are compiled with the
+// same flags). At 100,000 particles the sweep streams more than the
+// last-level cache holds, and the smaller batch (768 instead of 1,216 bytes
+// per four contacts) made the sweep faster there (bench/README.md,
+// 2026-12-17).
+//
 // The function is compiled twice (target_clones): for AVX2 and for the
 // baseline x86-64 (SSE2); the loader picks one for the CPU. Neither clone
-// uses FMA, so both give the same bits.
+// uses FMA (-ffp-contract=off for this file), so both give the same bits.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -20,6 +29,9 @@
 #include "berm_sim/core/solver.h"
 
 namespace berm_sim {
+
+static_assert(sizeof(SphereBatch) == 768, "SphereBatch: 12 cache lines per four contacts");
+
 namespace {
 
 // Everything below is inlined into the clones of sweepSphereBatches, so that
@@ -60,10 +72,15 @@ BERM_SIM_LANES V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y -
 BERM_SIM_LANES V3 operator*(vd s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
 BERM_SIM_LANES vd dot(const V3& a, const V3& b) { return (a.x * b.x + a.y * b.y) + a.z * b.z; }
 
-/// projectDisc of solver_pgs.cpp, lane by lane.
+/// projectDisc of solver_pgs.cpp, lane by lane. The square root and the
+/// division are skipped when no lane lies outside its disc (the common case
+/// for sticking contacts); the lanes inside keep (x, y) either way.
 BERM_SIM_LANES void projectDisc(vd& x, vd& y, vd r) {
   const vd n2 = x * x + y * y;
   const vm outside = n2 > r * r;
+  bool any = false;
+  for (int l = 0; l < W; ++l) any |= outside[l] != 0;
+  if (!any) return;
   const vd s = select(n2 > 0.0, r / vsqrt(n2), splat(0.0));
   x = select(outside, x * s, x);
   y = select(outside, y * s, y);
@@ -84,12 +101,17 @@ BERM_SIM_LANES void gather(const SolverBodies& s, const std::uint32_t* e, V3& v,
   }
 }
 
-BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
+BERM_SIM_LANES double batchKernel(SphereBatch& c, const SphereBodyLanes* body_lanes, vd reg, SolverBodies& s) {
   V3 va, wa, vb, wb;
   vd ima, iia, imb = splat(0.0), iib = splat(0.0);
   gather(s, c.a, va, wa, ima, iia);
   {
-    const V3 ub = load3(c.ub), wbc = load3(c.wb);
+    V3 ub = {splat(0.0), splat(0.0), splat(0.0)}, wbc = ub;
+    if (c.body_lanes != SphereBatch::kNoBodyLanes) {
+      const SphereBodyLanes& bl = body_lanes[c.body_lanes];
+      ub = load3(bl.ub);
+      wbc = load3(bl.wb);
+    }
     V3 vp = ub, wp = wbc;
     vd imp = splat(0.0), iip = splat(0.0);
     bool any = false;
@@ -106,8 +128,17 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     vb = vp;
     wb = wp;
   }
-  const V3 n = load3(c.n), t1 = load3(c.t1), t2 = load3(c.t2);
+  const V3 n = load3(c.n), t1 = load3(c.t1);
+  // t2 = n x t1, Eigen's cross product (orthonormalBasis).
+  const V3 t2 = {n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z, n.x * t1.y - n.y * t1.x};
   const vd ra = load(c.ra), rb = load(c.rb);
+  // The regularisations and residual scales, as setSphereContactDiagonals
+  // computes them.
+  const vd dt0 = ((ima + imb) + (ra * ra) * iia) + (rb * rb) * iib, dr0 = iia + iib;
+  const vd sigma_t = reg * dt0, sigma_r = reg * dr0;
+  const vd dn = (ima + imb) + load(c.sigma_n);
+  const vd dt = dt0 + sigma_t;
+  const vd dr = dr0 + sigma_r;
   vd change;
 
   // Normal row: (D + Sigma) dl = rhs - G v - Sigma lambda, lambda >= 0.
@@ -119,7 +150,7 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     store(c.lambda[0], nl);
     va = va + (ima * dl) * n;
     vb = vb - (imb * dl) * n;
-    change = vabs(dl) * load(c.dn);
+    change = vabs(dl) * dn;
   }
   const vd ln = load(c.lambda[0]);
 
@@ -129,7 +160,7 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     const vd ut1 = dot(t1, dv) - ra * dot(wa, t2) - rb * dot(wb, t2);
     const vd ut2 = dot(t2, dv) + ra * dot(wa, t1) + rb * dot(wb, t1);
     const vd o1 = load(c.lambda[1]), o2 = load(c.lambda[2]);
-    const vd sig = load(c.sigma_t), inv = load(c.inv_dt);
+    const vd sig = sigma_t, inv = load(c.inv_dt);
     vd l1 = o1 - (ut1 + sig * o1) * inv;
     vd l2 = o2 - (ut2 + sig * o2) * inv;
     projectDisc(l1, l2, load(c.mu) * ln);
@@ -142,7 +173,7 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     wa = wa + (iia * ra) * ang;
     vb = vb - imb * p;
     wb = wb + (iib * rb) * ang;
-    change = vmax(change, vmax(vabs(d1), vabs(d2)) * load(c.dt));
+    change = vmax(change, vmax(vabs(d1), vabs(d2)) * dt);
   }
 
   // Rolling and twisting rows, in the lanes with rolling resistance.
@@ -151,7 +182,7 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     const vm rolling = rbound > 0.0;
     const V3 dw = wa - wb;
     const vd o3 = load(c.lambda[3]), o4 = load(c.lambda[4]), o5 = load(c.lambda[5]);
-    const vd sig = load(c.sigma_r), inv = load(c.inv_dr);
+    const vd sig = sigma_r, inv = load(c.inv_dr);
     vd l3 = o3 - (dot(t1, dw) + sig * o3) * inv;
     vd l4 = o4 - (dot(t2, dw) + sig * o4) * inv;
     vd l5 = o5 - (dot(n, dw) + sig * o5) * inv;
@@ -170,7 +201,7 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
     wa = {select(rolling, wa2.x, wa.x), select(rolling, wa2.y, wa.y), select(rolling, wa2.z, wa.z)};
     wb = {select(rolling, wb2.x, wb.x), select(rolling, wb2.y, wb.y), select(rolling, wb2.z, wb.z)};
     const vd mmax = vmax(vmax(vabs(m.x), vabs(m.y)), vabs(m.z));
-    change = select(rolling, vmax(change, mmax * load(c.dr)), change);
+    change = select(rolling, vmax(change, mmax * dr), change);
   }
 
   double ch = 0.0;
@@ -192,45 +223,72 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, SolverBodies& s) {
 
 }  // namespace
 
-void SphereBatch::set(int l, const SphereContact& c) {
+void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes>& blocks) {
   for (int k = 0; k < 3; ++k) {
     n[k][l] = c.n[k];
     t1[k][l] = c.t1[k];
-    t2[k][l] = c.t2[k];
-    ub[k][l] = c.ub[k];
-    wb[k][l] = c.wb[k];
   }
   ra[l] = c.ra;
   rb[l] = c.rb;
   rhs_n[l] = c.rhs_n;
   sigma_n[l] = c.sigma_n;
   inv_dn[l] = c.inv_dn;
-  dn[l] = c.dn;
-  sigma_t[l] = c.sigma_t;
   inv_dt[l] = c.inv_dt;
-  dt[l] = c.dt;
-  sigma_r[l] = c.sigma_r;
   inv_dr[l] = c.inv_dr;
-  dr[l] = c.dr;
   mu[l] = c.mu;
   rolling_bound[l] = c.rolling_bound;
   for (int k = 0; k < 6; ++k) lambda[k][l] = c.lambda[k];
   a[l] = c.a;
   b[l] = c.b;
   b_particle[l] = c.b_particle;
+  if (!c.b_particle) {
+    if (body_lanes == kNoBodyLanes) {
+      body_lanes = static_cast<std::uint32_t>(blocks.size());
+      blocks.emplace_back();
+      SphereBodyLanes& z = blocks.back();
+      std::fill(&z.ub[0][0], &z.ub[0][0] + 3 * W, 0.0);
+      std::fill(&z.wb[0][0], &z.wb[0][0] + 3 * W, 0.0);
+    }
+    SphereBodyLanes& bl = blocks[body_lanes];
+    for (int k = 0; k < 3; ++k) {
+      bl.ub[k][l] = c.ub[k];
+      bl.wb[k][l] = c.wb[k];
+    }
+  }
   lanes = static_cast<std::uint8_t>(std::max<int>(lanes, l + 1));
 }
 
 void SphereBatch::pad() {
   // Zero coefficients on a real entity; padding lanes are never written back.
   for (int p = lanes; p < W; ++p) {
-    for (int k = 0; k < 3; ++k) n[k][p] = t1[k][p] = t2[k][p] = ub[k][p] = wb[k][p] = 0.0;
-    ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = dn[p] = 0.0;
-    sigma_t[p] = inv_dt[p] = dt[p] = sigma_r[p] = inv_dr[p] = dr[p] = mu[p] = rolling_bound[p] = 0.0;
+    n[0][p] = n[1][p] = n[2][p] = 0.0;
+    t1[0][p] = t1[1][p] = t1[2][p] = 0.0;
+    ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = 0.0;
+    inv_dt[p] = inv_dr[p] = mu[p] = rolling_bound[p] = 0.0;
     for (int k = 0; k < 6; ++k) lambda[k][p] = 0.0;
     a[p] = b[p] = a[0];
     b_particle[p] = 0;
   }
+}
+
+void setSphereContactFrame(SphereContact& c, const Vec3& n) {
+  c.n = n;
+  orthonormalBasis(c.n, c.t1, c.t2);
+}
+
+void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double imb, double iib,
+                               double friction_regularization) {
+  const double dn = ima + imb;
+  const double dt = ((ima + imb) + (c.ra * c.ra) * iia) + (c.rb * c.rb) * iib;
+  const double dr = iia + iib;
+  c.dn = dn + c.sigma_n;
+  c.inv_dn = 1.0 / c.dn;
+  c.sigma_t = friction_regularization * dt;
+  c.dt = dt + c.sigma_t;
+  c.inv_dt = dt > 0.0 ? 1.0 / c.dt : 0.0;
+  c.sigma_r = friction_regularization * dr;
+  c.dr = dr + c.sigma_r;
+  c.inv_dr = dr > 0.0 ? 1.0 / c.dr : 0.0;
 }
 
 void SphereBatch::getImpulses(int l, SphereContact& c) const {
@@ -246,9 +304,11 @@ std::uint32_t SolverProblem::numSphereContacts() const {
 }
 
 __attribute__((target_clones("avx2", "default")))
-double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, SolverBodies& s) {
+double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
+                          double friction_regularization, SolverBodies& s) {
   double change = 0.0;
-  for (SphereBatch* c = begin; c != end; ++c) change = std::max(change, batchKernel(*c, s));
+  const vd reg = splat(friction_regularization);
+  for (SphereBatch* c = begin; c != end; ++c) change = std::max(change, batchKernel(*c, body_lanes, reg, s));
   return change;
 }
 

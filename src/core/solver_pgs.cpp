@@ -222,6 +222,7 @@ double sweepSphereContacts(SolverProblem& p, int threads) {
   const std::int64_t ncolors = p.numColors();
   if (p.sphere_batches && ncolors > 0) {
     SphereBatch* batches = p.sphere_batches->data();
+    const SphereBodyLanes* body_lanes = p.sphere_body_lanes ? p.sphere_body_lanes->data() : nullptr;
     const std::int64_t nparallel = threads > 1 ? std::min<std::int64_t>(p.parallel_colors, ncolors) : 0;
     if (nparallel > 0) {
       // Contacts of one colour share no movable particle, so their updates
@@ -238,13 +239,15 @@ double sweepSphereContacts(SolverProblem& p, int threads) {
         for (std::int64_t k = 0; k < nparallel; ++k) {
           const std::int64_t begin = p.batch_begin[k], n = p.batch_begin[k + 1] - begin;
           const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
-          change = std::max(change, sweepSphereBatches(batches + i0, batches + i1, s));
+          change = std::max(change, sweepSphereBatches(batches + i0, batches + i1, body_lanes,
+                                                       p.sphere_friction_regularization, s));
           barrier.wait();
         }
       }
     }
     // The small colours (and all of them on one thread), in order.
-    change = std::max(change, sweepSphereBatches(batches + p.batch_begin[nparallel], batches + p.batch_begin[ncolors], s));
+    change = std::max(change, sweepSphereBatches(batches + p.batch_begin[nparallel], batches + p.batch_begin[ncolors],
+                                                 body_lanes, p.sphere_friction_regularization, s));
   }
   if (p.sphere_contacts) {
     for (auto& c : *p.sphere_contacts) change = std::max(change, sphereContactKernel(c, s));

@@ -488,8 +488,7 @@ void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_pa
   c.a = a;
   c.b = b_entity;
   c.b_particle = b_particle;
-  c.n = cp.normal;
-  orthonormalBasis(c.n, c.t1, c.t2);
+  setSphereContactFrame(c, cp.normal);
   const double depth_half = 0.5 * std::max(cp.depth, 0.0);
   const double r_a = particles_.radius[a];
   c.ra = r_a - depth_half;
@@ -519,19 +518,9 @@ void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_pa
   c.sigma_n = k.sigma;
   c.upsilon = k.upsilon;
   c.rhs_n = k.a * cp.depth;  // -a g with the gap g = -depth
-  const double dn = ima + imb;
-  const double dt = ima + imb + c.ra * c.ra * iia + c.rb * c.rb * iib;
-  const double dr = iia + iib;
-  c.dn = dn + c.sigma_n;
-  c.inv_dn = 1.0 / c.dn;
-  c.sigma_t = settings_.friction_regularization * dt;
-  c.dt = dt + c.sigma_t;
-  c.inv_dt = dt > 0.0 ? 1.0 / c.dt : 0.0;
-  c.sigma_r = settings_.friction_regularization * dr;
-  c.dr = dr + c.sigma_r;
-  c.inv_dr = dr > 0.0 ? 1.0 / c.dr : 0.0;
+  setSphereContactDiagonals(c, ima, iia, imb, iib, settings_.friction_regularization);
   c.mu = m.friction;
-  c.rolling_bound = dr > 0.0 ? m.rolling * r_eff : 0.0;
+  c.rolling_bound = iia + iib > 0.0 ? m.rolling * r_eff : 0.0;
   c.restitution = m.restitution;
   c.depth = cp.depth;
 }
@@ -860,10 +849,14 @@ void World::solveMain() {
   const std::uint32_t ncolors = problem_.numColors();
   const std::uint32_t nbatches = problem_.batch_begin[ncolors];
   sphere_batches_.resize(nbatches);
+  sphere_body_lanes_.clear();
   batch_source_.assign(std::size_t(nbatches) * W, 0);
   serial_contacts_.clear();
   serial_source_.clear();
-  for (std::uint32_t k = 0; k < nbatches; ++k) sphere_batches_[k].lanes = 0;
+  for (std::uint32_t k = 0; k < nbatches; ++k) {
+    sphere_batches_[k].lanes = 0;
+    sphere_batches_[k].body_lanes = SphereBatch::kNoBodyLanes;
+  }
   for (std::uint32_t i = 0; i < nc; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     if (c.color >= 64) {
@@ -872,7 +865,7 @@ void World::solveMain() {
       continue;
     }
     const std::uint32_t slot = first_lane[c.color]++;
-    sphere_batches_[slot / W].set(static_cast<int>(slot % W), c);
+    sphere_batches_[slot / W].set(static_cast<int>(slot % W), c, sphere_body_lanes_);
     batch_source_[slot] = i;
   }
   for (SphereBatch& batch : sphere_batches_) {
@@ -882,6 +875,8 @@ void World::solveMain() {
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
   problem_.sphere_batches = &sphere_batches_;
+  problem_.sphere_body_lanes = &sphere_body_lanes_;
+  problem_.sphere_friction_regularization = settings_.friction_regularization;
   problem_.sphere_contacts = &serial_contacts_;
   SolverSettings s;
   s.max_iterations = settings_.iterations;

@@ -14,6 +14,8 @@
 namespace berm_sim {
 namespace {
 
+constexpr double kRegularization = 1e-6;  // friction_regularization of the contacts
+
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 bool sameBits(const Vec3& a, const Vec3& b) {
@@ -42,29 +44,24 @@ SolverBodies randomBodies(std::uint32_t n, std::mt19937_64& g) {
   return s;
 }
 
-SphereContact randomContact(std::uint32_t a, std::uint32_t b, int kind, std::mt19937_64& g) {
+/// A contact between entities a and b of s, its diagonals from their masses
+/// (as World makes them: the batch rebuilds the tangents and diagonals).
+SphereContact randomContact(std::uint32_t a, std::uint32_t b, int kind, const SolverBodies& s,
+                            std::mt19937_64& g) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
   SphereContact c;
   c.a = a;
   c.b = b;
   c.b_particle = kind % 3 != 0;  // every third against a (kinematic) body
-  c.n = Vec3(u(g), u(g), u(g)).normalized();
-  orthonormalBasis(c.n, c.t1, c.t2);
+  setSphereContactFrame(c, Vec3(u(g), u(g), u(g)).normalized());
   c.ra = 0.05 + 0.1 * p(g);
   c.rb = c.b_particle ? 0.05 + 0.1 * p(g) : 0.0;
   c.ub = Vec3(u(g), u(g), u(g));
   c.wb = Vec3(u(g), u(g), u(g));
-  const double d = 0.02 + 0.03 * p(g);
   c.rhs_n = 0.5 * u(g);  // separating or penetrating
   c.sigma_n = 1e-6 * p(g);
-  c.dn = d + c.sigma_n;
-  c.inv_dn = 1.0 / c.dn;
-  c.sigma_t = 1e-8 * d;
-  c.dt = 3.5 * d + c.sigma_t;
-  c.inv_dt = 1.0 / c.dt;
-  c.sigma_r = 1e-8 * d;
-  c.dr = 50.0 * d + c.sigma_r;
-  c.inv_dr = 1.0 / c.dr;
+  const double imb = c.b_particle ? s.m[b].inv_mass : 0.0, iib = c.b_particle ? s.m[b].inv_inertia : 0.0;
+  setSphereContactDiagonals(c, s.m[a].inv_mass, s.m[a].inv_inertia, imb, iib, kRegularization);
   c.mu = kind % 4 == 1 ? 0.05 : 0.6;           // some slide on the disc
   c.rolling_bound = kind % 5 == 2 ? 0.0 : 0.2 * 0.07;  // some without rolling resistance
   for (double& l : c.lambda) l = 0.3 * u(g);
@@ -78,10 +75,12 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   SolverBodies scalar = randomBodies(n, g);
   SolverBodies batched = scalar;
   std::vector<SphereContact> cs;
-  for (std::uint32_t i = 0; i < n; ++i) cs.push_back(randomContact(i, n + i, static_cast<int>(i), g));
+  for (std::uint32_t i = 0; i < n; ++i) cs.push_back(randomContact(i, n + i, static_cast<int>(i), scalar, g));
 
   std::vector<SphereBatch> batches((n + kSphereBatchLanes - 1) / kSphereBatchLanes);
-  for (std::uint32_t i = 0; i < n; ++i) batches[i / kSphereBatchLanes].set(i % kSphereBatchLanes, cs[i]);
+  std::vector<SphereBodyLanes> body_lanes;
+  for (std::uint32_t i = 0; i < n; ++i) batches[i / kSphereBatchLanes].set(i % kSphereBatchLanes, cs[i], body_lanes);
+  ASSERT_FALSE(body_lanes.empty());
   ASSERT_EQ(batches.back().lanes, n % kSphereBatchLanes);
   batches.back().pad();
 
@@ -91,7 +90,8 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   for (int sweep = 0; sweep < 3; ++sweep) {
     change_scalar = 0.0;
     for (auto& c : ref) change_scalar = std::max(change_scalar, solveSphereContact(c, scalar));
-    change_batched = sweepSphereBatches(batches.data(), batches.data() + batches.size(), batched);
+    change_batched = sweepSphereBatches(batches.data(), batches.data() + batches.size(), body_lanes.data(),
+                                        kRegularization, batched);
   }
   EXPECT_TRUE(sameBits(change_scalar, change_batched)) << change_scalar << " vs " << change_batched;
   EXPECT_GT(change_scalar, 0.0);
@@ -125,14 +125,15 @@ TEST(SolverBatch, PaddingLanesWriteNothing) {
   SolverBodies batched = randomBodies(4, g);
   const SolverBodies before = batched;
   SolverBodies scalar = batched;
-  SphereContact c = randomContact(1, 5, 1, g);
+  SphereContact c = randomContact(1, 5, 1, batched, g);
   c.rhs_n = 0.4;  // approaching: lane 0 changes both particles
   SphereContact ref = c;
   SphereBatch b;
-  b.set(0, c);
+  std::vector<SphereBodyLanes> body_lanes;
+  b.set(0, c, body_lanes);
   b.pad();
   EXPECT_EQ(b.lanes, 1);
-  const double change = sweepSphereBatches(&b, &b + 1, batched);
+  const double change = sweepSphereBatches(&b, &b + 1, body_lanes.data(), kRegularization, batched);
   EXPECT_TRUE(sameBits(change, solveSphereContact(ref, scalar)));
   EXPECT_GT(change, 0.0);
   EXPECT_NE(batched.m[1].v, before.m[1].v);

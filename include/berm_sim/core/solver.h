@@ -118,33 +118,68 @@ struct JointRow {
 /// Lanes per SphereBatch: contacts solved together by one vector kernel.
 constexpr int kSphereBatchLanes = 4;
 
+/// The contact-point and angular velocity of the non-particle partner
+/// (a static or kinematic body) of the lanes of one SphereBatch that have one;
+/// only batches with such a lane have a block (SphereBatch::body_lanes).
+struct alignas(64) SphereBodyLanes {
+  static constexpr int W = kSphereBatchLanes;
+  double ub[3][W], wb[3][W];
+};
+
 /// kSphereBatchLanes sphere contacts of one colour laid out field by field
 /// (structure of arrays), the solver-side copy that the parallel sweep
-/// streams through: one contiguous, aligned block per batch, and no field the
-/// kernel does not read. Lanes beyond `lanes` are padding (zero
-/// coefficients, never written back). Fields as in SphereContact.
+/// streams through: one contiguous, aligned block per batch holding only what
+/// the kernel cannot derive. The sweeps at 100,000 particles stream more
+/// than the last-level cache holds, so every byte here costs time:
+///  - t2 is not stored: the kernel takes n x t1, as orthonormalBasis (math.h);
+///  - sigma_t, sigma_r and the row diagonals dn, dt, dr (the residual scales)
+///    are not stored: the kernel rebuilds them from the entities' masses,
+///    ra, rb, sigma_n and the friction regularisation as
+///    setSphereContactDiagonals does;
+///  - ub, wb live in a SphereBodyLanes block, for the batches that need one.
+/// So a contact must have come through setSphereContactFrame and
+/// setSphereContactDiagonals, with the
+/// masses the sweep sees (World does this) for a batch to give the scalar
+/// kernel's bits. Lanes beyond `lanes` are padding (zero coefficients, never
+/// written back). Fields as in SphereContact.
 struct alignas(64) SphereBatch {
   static constexpr int W = kSphereBatchLanes;
-  double n[3][W], t1[3][W], t2[3][W];
+  static constexpr std::uint32_t kNoBodyLanes = 0xffffffffu;
+  double n[3][W], t1[3][W];
   double ra[W], rb[W];
-  double ub[3][W], wb[3][W];
-  double rhs_n[W], sigma_n[W], inv_dn[W], dn[W];
-  double sigma_t[W], inv_dt[W], dt[W];
-  double sigma_r[W], inv_dr[W], dr[W];
+  double rhs_n[W], sigma_n[W], inv_dn[W];
+  double inv_dt[W], inv_dr[W];
   double mu[W], rolling_bound[W];
   double lambda[6][W];
   std::uint32_t a[W], b[W];
+  std::uint32_t body_lanes = kNoBodyLanes;  // index of this batch's SphereBodyLanes
   std::uint8_t b_particle[W];
   std::uint8_t lanes = 0;
 
-  /// Copies contact c into lane l (l == lanes appends).
-  void set(int l, const SphereContact& c);
+  /// Copies contact c into lane l (l == lanes appends). A contact with a
+  /// non-particle b gives the batch a SphereBodyLanes block at the end of
+  /// `body_lanes` (zeroed) unless it has one.
+  void set(int l, const SphereContact& c, std::vector<SphereBodyLanes>& body_lanes);
   /// Makes the lanes from `lanes` on padding; call it once lanes 0 ...
   /// lanes - 1 are set, before a sweep, if lanes < W.
   void pad();
   /// Copies lane l's impulses back to c.
   void getImpulses(int l, SphereContact& c) const;
 };
+
+/// Sets a sphere contact's normal n and its tangents t1, t2
+/// (orthonormalBasis); the batched kernel rebuilds t2 = n x t1 the same way
+/// (both compiled without FMA contraction).
+void setSphereContactFrame(SphereContact& c, const Vec3& n);
+
+/// Sets a sphere contact's row diagonals from the inverse masses and
+/// inertias of a and b (zero for a non-particle b) and c.ra, c.rb: dn, dt, dr
+/// (diagonal + Sigma), their inverses (0 for a row on nothing movable) and
+/// the friction and rolling regularisations sigma_t, sigma_r =
+/// friction_regularization x diagonal. c.sigma_n must be set. The batched
+/// kernel rebuilds dn, dt, dr the same way, operation for operation.
+void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double imb, double iib,
+                               double friction_regularization);
 
 /// Everything a solver works on for one step.
 struct SolverProblem {
@@ -158,6 +193,10 @@ struct SolverProblem {
   /// colours are swept in order; the first parallel_colors of them with all
   /// threads (a barrier after each), the rest by one thread.
   std::vector<SphereBatch>* sphere_batches = nullptr;
+  std::vector<SphereBodyLanes>* sphere_body_lanes = nullptr;  // SphereBatch::body_lanes
+  /// The friction_regularization the batches' contacts were made with
+  /// (setSphereContactDiagonals); the batched kernel rebuilds sigma_t, sigma_r.
+  double sphere_friction_regularization = 0.0;
   std::vector<std::uint32_t> batch_begin;
   std::uint32_t parallel_colors = 0;
   /// The other sphere contacts, solved serially in index order after the
@@ -227,7 +266,10 @@ void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
 /// parallel within a colour), then the serial ones; returns the max change.
 double sweepSphereContacts(SolverProblem& p, int threads);
 /// The vector kernel over batches [begin, end) of one colour; returns the
-/// max change (solver_batch.cpp).
-double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, SolverBodies& s);
+/// max change (solver_batch.cpp). body_lanes: the blocks the batches' body_lanes
+/// index (may be null if no batch has one); friction_regularization: as
+/// given to setSphereContactDiagonals for the batches' contacts.
+double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
+                          double friction_regularization, SolverBodies& s);
 
 }  // namespace berm_sim

@@ -210,6 +210,7 @@ class World {
   std::vector<ContactPoint> pair_cp_;         // (candidate pairs) ... there
   std::vector<std::uint32_t> pair_hits_;      // the touching candidates, in pair order
   std::vector<SphereBatch> sphere_batches_;      // the colours' sphere contacts, packed (solver.h)
+  std::vector<SphereBodyLanes> sphere_body_lanes_;  // their non-particle partners' velocities
   std::vector<std::uint32_t> batch_source_;      // lane k*W+l of batch k is sphere_contacts_[batch_source_[...]]
   std::vector<SphereContact> serial_contacts_;   // the serially solved sphere contacts
   std::vector<std::uint32_t> serial_source_;     // serial_contacts_[i] = sphere_contacts_[serial_source_[i]]
