@@ -30,7 +30,7 @@
 
 namespace berm_sim {
 
-static_assert(sizeof(SphereBatch) == 768, "SphereBatch: 12 cache lines per four contacts");
+static_assert(sizeof(SphereBatch) == 512, "SphereBatch: 8 cache lines per four contacts");
 
 namespace {
 
@@ -48,6 +48,13 @@ BERM_SIM_LANES vd load(const double* p) {
   return v;
 }
 BERM_SIM_LANES void store(double* p, vd v) { std::memcpy(p, &v, sizeof v); }
+/// Four stored float coefficients, widened (exactly) to doubles.
+typedef float vf __attribute__((vector_size(W * sizeof(float))));
+BERM_SIM_LANES vd load(const float* p) {
+  vf v;
+  std::memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, vd);
+}
 BERM_SIM_LANES vd splat(double x) { return vd{} + x; }
 BERM_SIM_LANES vd select(vm m, vd a, vd b) { return m ? a : b; }
 // std::max(a, b) is (a < b) ? b : a; std::min(a, b) is (b < a) ? b : a.
@@ -67,6 +74,7 @@ struct V3 {
   vd x, y, z;
 };
 BERM_SIM_LANES V3 load3(const double (&p)[3][W]) { return {load(p[0]), load(p[1]), load(p[2])}; }
+BERM_SIM_LANES V3 load3(const float (&p)[3][W]) { return {load(p[0]), load(p[1]), load(p[2])}; }
 BERM_SIM_LANES V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 BERM_SIM_LANES V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 BERM_SIM_LANES V3 operator*(vd s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
@@ -224,19 +232,21 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, const SphereBodyLanes* body_la
 }  // namespace
 
 void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes>& blocks) {
+  // The coefficients are float-representable (setSphereContactFrame,
+  // setSphereContactDiagonals, roundCoefficient): the casts are exact.
   for (int k = 0; k < 3; ++k) {
-    n[k][l] = c.n[k];
-    t1[k][l] = c.t1[k];
+    n[k][l] = static_cast<float>(c.n[k]);
+    t1[k][l] = static_cast<float>(c.t1[k]);
   }
-  ra[l] = c.ra;
-  rb[l] = c.rb;
-  rhs_n[l] = c.rhs_n;
-  sigma_n[l] = c.sigma_n;
-  inv_dn[l] = c.inv_dn;
-  inv_dt[l] = c.inv_dt;
-  inv_dr[l] = c.inv_dr;
-  mu[l] = c.mu;
-  rolling_bound[l] = c.rolling_bound;
+  ra[l] = static_cast<float>(c.ra);
+  rb[l] = static_cast<float>(c.rb);
+  rhs_n[l] = static_cast<float>(c.rhs_n);
+  sigma_n[l] = static_cast<float>(c.sigma_n);
+  inv_dn[l] = static_cast<float>(c.inv_dn);
+  inv_dt[l] = static_cast<float>(c.inv_dt);
+  inv_dr[l] = static_cast<float>(c.inv_dr);
+  mu[l] = static_cast<float>(c.mu);
+  rolling_bound[l] = static_cast<float>(c.rolling_bound);
   for (int k = 0; k < 6; ++k) lambda[k][l] = c.lambda[k];
   a[l] = c.a;
   b[l] = c.b;
@@ -261,10 +271,10 @@ void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes
 void SphereBatch::pad() {
   // Zero coefficients on a real entity; padding lanes are never written back.
   for (int p = lanes; p < W; ++p) {
-    n[0][p] = n[1][p] = n[2][p] = 0.0;
-    t1[0][p] = t1[1][p] = t1[2][p] = 0.0;
-    ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = 0.0;
-    inv_dt[p] = inv_dr[p] = mu[p] = rolling_bound[p] = 0.0;
+    n[0][p] = n[1][p] = n[2][p] = 0.0f;
+    t1[0][p] = t1[1][p] = t1[2][p] = 0.0f;
+    ra[p] = rb[p] = rhs_n[p] = sigma_n[p] = inv_dn[p] = 0.0f;
+    inv_dt[p] = inv_dr[p] = mu[p] = rolling_bound[p] = 0.0f;
     for (int k = 0; k < 6; ++k) lambda[k][p] = 0.0;
     a[p] = b[p] = a[0];
     b_particle[p] = 0;
@@ -272,8 +282,14 @@ void SphereBatch::pad() {
 }
 
 void setSphereContactFrame(SphereContact& c, const Vec3& n) {
-  c.n = n;
-  orthonormalBasis(c.n, c.t1, c.t2);
+  // Component by component through roundCoefficient (GCC 12 folded the
+  // round trip of Eigen's cast<float>().cast<double>() away for two of three
+  // components).
+  c.n = Vec3(roundCoefficient(n.x()), roundCoefficient(n.y()), roundCoefficient(n.z()));
+  Vec3 t1, t2;
+  orthonormalBasis(c.n, t1, t2);
+  c.t1 = Vec3(roundCoefficient(t1.x()), roundCoefficient(t1.y()), roundCoefficient(t1.z()));
+  c.t2 = c.n.cross(c.t1);
 }
 
 void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double imb, double iib,
@@ -282,13 +298,13 @@ void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double 
   const double dt = ((ima + imb) + (c.ra * c.ra) * iia) + (c.rb * c.rb) * iib;
   const double dr = iia + iib;
   c.dn = dn + c.sigma_n;
-  c.inv_dn = 1.0 / c.dn;
+  c.inv_dn = roundCoefficient(1.0 / c.dn);
   c.sigma_t = friction_regularization * dt;
   c.dt = dt + c.sigma_t;
-  c.inv_dt = dt > 0.0 ? 1.0 / c.dt : 0.0;
+  c.inv_dt = dt > 0.0 ? roundCoefficient(1.0 / c.dt) : 0.0;
   c.sigma_r = friction_regularization * dr;
   c.dr = dr + c.sigma_r;
-  c.inv_dr = dr > 0.0 ? 1.0 / c.dr : 0.0;
+  c.inv_dr = dr > 0.0 ? roundCoefficient(1.0 / c.dr) : 0.0;
 }
 
 void SphereBatch::getImpulses(int l, SphereContact& c) const {

@@ -491,11 +491,11 @@ void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_pa
   setSphereContactFrame(c, cp.normal);
   const double depth_half = 0.5 * std::max(cp.depth, 0.0);
   const double r_a = particles_.radius[a];
-  c.ra = r_a - depth_half;
+  c.ra = roundCoefficient(r_a - depth_half);  // float-representable (SphereBatch)
   const double ima = sb_.m[a].inv_mass, iia = sb_.m[a].inv_inertia;
   double imb = 0.0, iib = 0.0, eff_d, r_eff;
   if (b_particle) {
-    c.rb = rb_radius - depth_half;
+    c.rb = roundCoefficient(rb_radius - depth_half);
     imb = sb_.m[b_entity].inv_mass;
     iib = sb_.m[b_entity].inv_inertia;
     eff_d = 1.0 / (0.5 / r_a + 0.5 / rb_radius);
@@ -515,12 +515,12 @@ void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_pa
   const double tau = m.damping_time_s > 0.0 ? m.damping_time_s : settings_.contact_damping_steps * h;
   const SpookCoefficients k =
       SpookCoefficients::make(1.0 / hertzSecantStiffness(m, eff_d, std::max(cp.depth, 0.0)), tau, h);
-  c.sigma_n = k.sigma;
+  c.sigma_n = roundCoefficient(k.sigma);
   c.upsilon = k.upsilon;
-  c.rhs_n = k.a * cp.depth;  // -a g with the gap g = -depth
+  c.rhs_n = k.a * cp.depth;  // -a g with the gap g = -depth (rounded in spookRhs)
   setSphereContactDiagonals(c, ima, iia, imb, iib, settings_.friction_regularization);
-  c.mu = m.friction;
-  c.rolling_bound = iia + iib > 0.0 ? m.rolling * r_eff : 0.0;
+  c.mu = roundCoefficient(m.friction);
+  c.rolling_bound = iia + iib > 0.0 ? roundCoefficient(m.rolling * r_eff) : 0.0;
   c.restitution = m.restitution;
   c.depth = cp.depth;
 }
@@ -720,7 +720,7 @@ void World::spookRhs() {
   // Upsilon G v with v the velocity after the impact stage, before forces.
   for (auto& c : sphere_contacts_) {
     const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
-    c.rhs_n += c.upsilon * c.n.dot(sb_.m[c.a].v - vb);
+    c.rhs_n = roundCoefficient(c.rhs_n + c.upsilon * c.n.dot(sb_.m[c.a].v - vb));  // float (SphereBatch)
   }
   for (auto& c : body_contacts_) {
     const double un = c.n.dot(sb_.m[c.a].v - sb_.m[c.b].v) + c.ang_a[0].dot(sb_.m[c.a].w) - c.ang_b[0].dot(sb_.m[c.b].w);

@@ -54,16 +54,17 @@ SphereContact randomContact(std::uint32_t a, std::uint32_t b, int kind, const So
   c.b = b;
   c.b_particle = kind % 3 != 0;  // every third against a (kinematic) body
   setSphereContactFrame(c, Vec3(u(g), u(g), u(g)).normalized());
-  c.ra = 0.05 + 0.1 * p(g);
-  c.rb = c.b_particle ? 0.05 + 0.1 * p(g) : 0.0;
+  // Coefficients rounded to float, as World makes them (SphereBatch stores floats).
+  c.ra = roundCoefficient(0.05 + 0.1 * p(g));
+  c.rb = c.b_particle ? roundCoefficient(0.05 + 0.1 * p(g)) : 0.0;
   c.ub = Vec3(u(g), u(g), u(g));
   c.wb = Vec3(u(g), u(g), u(g));
-  c.rhs_n = 0.5 * u(g);  // separating or penetrating
-  c.sigma_n = 1e-6 * p(g);
+  c.rhs_n = roundCoefficient(0.5 * u(g));  // separating or penetrating
+  c.sigma_n = roundCoefficient(1e-6 * p(g));
   const double imb = c.b_particle ? s.m[b].inv_mass : 0.0, iib = c.b_particle ? s.m[b].inv_inertia : 0.0;
   setSphereContactDiagonals(c, s.m[a].inv_mass, s.m[a].inv_inertia, imb, iib, kRegularization);
-  c.mu = kind % 4 == 1 ? 0.05 : 0.6;           // some slide on the disc
-  c.rolling_bound = kind % 5 == 2 ? 0.0 : 0.2 * 0.07;  // some without rolling resistance
+  c.mu = roundCoefficient(kind % 4 == 1 ? 0.05 : 0.6);  // some slide on the disc
+  c.rolling_bound = kind % 5 == 2 ? 0.0 : roundCoefficient(0.2 * 0.07);  // some without rolling resistance
   for (double& l : c.lambda) l = 0.3 * u(g);
   c.lambda[0] = std::abs(c.lambda[0]);
   return c;
@@ -126,7 +127,7 @@ TEST(SolverBatch, PaddingLanesWriteNothing) {
   const SolverBodies before = batched;
   SolverBodies scalar = batched;
   SphereContact c = randomContact(1, 5, 1, batched, g);
-  c.rhs_n = 0.4;  // approaching: lane 0 changes both particles
+  c.rhs_n = roundCoefficient(0.4);  // approaching: lane 0 changes both particles
   SphereContact ref = c;
   SphereBatch b;
   std::vector<SphereBodyLanes> body_lanes;

@@ -137,7 +137,10 @@ struct alignas(64) SphereBodyLanes {
 ///    ra, rb, sigma_n and the friction regularisation as
 ///    setSphereContactDiagonals does;
 ///  - ub, wb live in a SphereBodyLanes block, for the batches that need one.
-/// So a contact must have come through setSphereContactFrame and
+/// The coefficients are stored as float (the impulses as double): World
+/// rounds them to float where they are made (roundCoefficient), so the
+/// scalar kernel works with the very same values and the float storage loses
+/// nothing. So a contact must have come through setSphereContactFrame and
 /// setSphereContactDiagonals, with the
 /// masses the sweep sees (World does this) for a batch to give the scalar
 /// kernel's bits. Lanes beyond `lanes` are padding (zero coefficients, never
@@ -145,11 +148,11 @@ struct alignas(64) SphereBodyLanes {
 struct alignas(64) SphereBatch {
   static constexpr int W = kSphereBatchLanes;
   static constexpr std::uint32_t kNoBodyLanes = 0xffffffffu;
-  double n[3][W], t1[3][W];
-  double ra[W], rb[W];
-  double rhs_n[W], sigma_n[W], inv_dn[W];
-  double inv_dt[W], inv_dr[W];
-  double mu[W], rolling_bound[W];
+  float n[3][W], t1[3][W];
+  float ra[W], rb[W];
+  float rhs_n[W], sigma_n[W], inv_dn[W];
+  float inv_dt[W], inv_dr[W];
+  float mu[W], rolling_bound[W];
   double lambda[6][W];
   std::uint32_t a[W], b[W];
   std::uint32_t body_lanes = kNoBodyLanes;  // index of this batch's SphereBodyLanes
@@ -167,16 +170,33 @@ struct alignas(64) SphereBatch {
   void getImpulses(int l, SphereContact& c) const;
 };
 
-/// Sets a sphere contact's normal n and its tangents t1, t2
-/// (orthonormalBasis); the batched kernel rebuilds t2 = n x t1 the same way
-/// (both compiled without FMA contraction).
+/// Rounds a sphere-contact coefficient to the nearest float (SphereBatch
+/// stores them as floats; relative change at most 6e-8).
+/// The empty asm keeps GCC 12's SLP vectorizer from folding the
+/// double -> float -> double round trip of neighbouring components away (seen
+/// here: two of three components left unrounded at -O2).
+inline double roundCoefficient(double x) {
+  float f = static_cast<float>(x);
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  asm("" : "+x"(f));
+#elif defined(__GNUC__)
+  asm("" : "+r"(f));
+#endif
+  return static_cast<double>(f);
+}
+
+/// Sets a sphere contact's normal n and tangent t1 (orthonormalBasis), both
+/// rounded to float components, and t2 = n x t1 of the rounded ones; the
+/// batched kernel rebuilds t2 the same way (both compiled without FMA
+/// contraction).
 void setSphereContactFrame(SphereContact& c, const Vec3& n);
 
 /// Sets a sphere contact's row diagonals from the inverse masses and
 /// inertias of a and b (zero for a non-particle b) and c.ra, c.rb: dn, dt, dr
 /// (diagonal + Sigma), their inverses (0 for a row on nothing movable) and
 /// the friction and rolling regularisations sigma_t, sigma_r =
-/// friction_regularization x diagonal. c.sigma_n must be set. The batched
+/// friction_regularization x diagonal; the inverses rounded to float
+/// (roundCoefficient). c.sigma_n, c.ra, c.rb must be set (and rounded). The batched
 /// kernel rebuilds dn, dt, dr the same way, operation for operation.
 void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double imb, double iib,
                                double friction_regularization);
