@@ -14,10 +14,11 @@
 // the friction and rolling regularisations and the residual scales are
 // rebuilt from the masses with the arithmetic of setSphereContactFrame and
 // setSphereContactDiagonals (defined here, so that both are compiled with the
-// same flags). At 100,000 particles the sweep streams more than the
-// last-level cache holds, and the smaller batch (768 instead of 1,216 bytes
-// per four contacts) made the sweep faster there (bench/README.md,
-// 2026-12-17).
+// same flags), and the coefficients are stored as floats (made
+// float-representable where the contacts are made, so widening them back is
+// exact). At 100,000 particles the sweep streams more than the last-level
+// cache holds, and the smaller batch (512 instead of 1,216 bytes per four
+// contacts) made the sweep faster there (bench/README.md, 2026-12-17).
 //
 // The function is compiled twice (target_clones): for AVX2 and for the
 // baseline x86-64 (SSE2); the loader picks one for the CPU. Neither clone
