@@ -255,10 +255,7 @@ void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes
   if (!c.b_particle) {
     if (body_lanes == kNoBodyLanes) {
       body_lanes = static_cast<std::uint32_t>(blocks.size());
-      blocks.emplace_back();
-      SphereBodyLanes& z = blocks.back();
-      std::fill(&z.ub[0][0], &z.ub[0][0] + 3 * W, 0.0);
-      std::fill(&z.wb[0][0], &z.wb[0][0] + 3 * W, 0.0);
+      blocks.emplace_back();  // value-initialised: zero velocities
     }
     SphereBodyLanes& bl = blocks[body_lanes];
     for (int k = 0; k < 3; ++k) {

@@ -118,6 +118,34 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   }
 }
 
+TEST(SolverBatch, EachContactAloneGivesTheScalarResidual) {
+  // The batch rebuilds the residual scales dn, dt, dr from the masses; the
+  // sweep returns only the largest change, so compare contact by contact
+  // (each alone in a batch): which row's change is the largest differs from
+  // contact to contact, so a wrong scale of any row shows.
+  std::mt19937_64 g(5);
+  constexpr std::uint32_t n = 60;
+  SolverBodies scalar = randomBodies(n, g);
+  SolverBodies batched = scalar;
+  int normal_largest = 0, other_largest = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    SphereContact c = randomContact(i, n + i, static_cast<int>(i), scalar, g);
+    SphereContact ref = c;
+    SphereBatch b;
+    std::vector<SphereBodyLanes> body_lanes;
+    b.set(0, c, body_lanes);
+    b.pad();
+    const double expected = solveSphereContact(ref, scalar);
+    const double got = sweepSphereBatches(&b, &b + 1, body_lanes.data(), kRegularization, batched);
+    EXPECT_TRUE(sameBits(got, expected)) << "contact " << i << ": " << got << " vs " << expected;
+    const double normal_change = std::abs(ref.lambda[0] - c.lambda[0]) * ref.dn;
+    (sameBits(normal_change, expected) ? normal_largest : other_largest) += 1;
+  }
+  // Both kinds occur, so the friction and rolling scales are checked too.
+  EXPECT_GT(normal_largest, 3);
+  EXPECT_GT(other_largest, 3);
+}
+
 TEST(SolverBatch, PaddingLanesWriteNothing) {
   // One real contact in a batch of four: the three padding lanes sit on the
   // same particle with zero coefficients. Written back, they would put that
