@@ -31,6 +31,10 @@ inline bool shapesInteract(const Shape& a, const Shape& b) {
   return (a.group & b.mask) && (b.group & a.mask);
 }
 
+/// Loops over [0, n) that are worth threads only for many items: below this,
+/// the parallel region costs more than it saves.
+constexpr std::int64_t kParallelMin = 4096;
+
 /// Looks up `key` in a key-sorted list, advancing `cursor` (keys are queried
 /// in ascending order).
 template <class List>
@@ -202,7 +206,9 @@ void World::prepareBodies() {
   sb_.inv_inertia_body.resize(nb);
   sb_.movable.resize(np + nb);
   const bool any_asleep = stats_.sleeping > 0;
-  for (std::size_t i = 0; i < np; ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(np);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
     sb_.m[i].v = particles_.v[i];
     sb_.m[i].w = particles_.w[i];
     // A sleeping particle is fixed for this step.
@@ -647,20 +653,31 @@ void World::impactStage() {
   for (; stage < settings_.impact_substages; ++stage) {
     sphere_scratch_.clear();
     impact_index_.clear();
-    for (std::uint32_t i = 0; i < sphere_contacts_.size(); ++i) {
-      const SphereContact& c = sphere_contacts_[i];
+    // Which contacts are impacts (in parallel), then the impacts in order.
+    const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
+    impact_flag_.resize(nc);
+    auto normalVelocity = [&](const SphereContact& c) {
       const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
-      const double un = c.n.dot(sb_.m[c.a].v - vb);
-      if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
-        SphereContact ic = c;
-        std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
-        ic.rhs_n = -c.restitution * un;
-        ic.dn = c.dn - c.sigma_n;  // Newton's law, no compliance
-        ic.inv_dn = 1.0 / ic.dn;
-        ic.sigma_n = 0.0;
-        impact_index_.push_back(i);
-        sphere_scratch_.push_back(ic);
-      }
+      return c.n.dot(sb_.m[c.a].v - vb);
+    };
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+    for (std::int64_t i = 0; i < nc; ++i) {
+      const SphereContact& c = sphere_contacts_[i];
+      const double un = normalVelocity(c);
+      impact_flag_[i] = un < -vi && reachesContact(un, c.depth, c.upsilon, h);
+    }
+    for (std::uint32_t i = 0; i < sphere_contacts_.size(); ++i) {
+      if (!impact_flag_[i]) continue;
+      const SphereContact& c = sphere_contacts_[i];
+      const double un = normalVelocity(c);
+      SphereContact ic = c;
+      std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
+      ic.rhs_n = -c.restitution * un;
+      ic.dn = c.dn - c.sigma_n;  // Newton's law, no compliance
+      ic.inv_dn = 1.0 / ic.dn;
+      ic.sigma_n = 0.0;
+      impact_index_.push_back(i);
+      sphere_scratch_.push_back(ic);
     }
     impact_body_contacts_.clear();
     impact_body_index_.clear();
@@ -718,7 +735,10 @@ void World::impactStage() {
 
 void World::spookRhs() {
   // Upsilon G v with v the velocity after the impact stage, before forces.
-  for (auto& c : sphere_contacts_) {
+  const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+  for (std::int64_t i = 0; i < nc; ++i) {
+    SphereContact& c = sphere_contacts_[i];
     const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
     c.rhs_n = roundCoefficient(c.rhs_n + c.upsilon * c.n.dot(sb_.m[c.a].v - vb));  // float (SphereBatch)
   }
@@ -733,7 +753,9 @@ void World::applyForces() {
   const double h = settings_.h;
   const Vec3 dvg = h * settings_.gravity;
   const std::size_t np = particles_.size();
-  for (std::size_t i = 0; i < np; ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(np);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
     if (sb_.movable[i]) sb_.m[i].v += dvg;
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -762,9 +784,9 @@ void World::applyForces() {
 }
 
 void World::warmStart() {
-  std::size_t cursor = 0;
   stats_.warm_started = 0;
   if (!settings_.warm_start) return;
+  std::size_t cursor = 0;
   // Particle pairs then particle-shape contacts, each in ascending key order.
   for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
     SphereContact& c = sphere_contacts_[i];
@@ -807,20 +829,26 @@ void World::warmStart() {
 void World::solveMain() {
   // Greedy colouring in key order: contacts of one colour share no movable
   // particle. Deterministic, so the sweep order is the same for any thread
-  // count. Contacts beyond 64 colours run serially after the colours.
+  // count. Up to kMaxColors colours (a particle that touches many smaller
+  // ones, as in the 60-700 mm PSD, needs a colour per contact); contacts
+  // beyond them run serially after the colours.
+  constexpr int kWords = kMaxColors / 64;
   const std::size_t nc = sphere_contacts_.size();
-  color_masks_.assign(sb_.size(), 0);
-  color_count_.assign(65, 0);
+  color_masks_.assign(sb_.size() * kWords, 0);
+  color_count_.assign(kMaxColors + 1, 0);
   for (auto& c : sphere_contacts_) {
-    std::uint64_t used = color_masks_[c.a];
+    std::uint64_t* ma = &color_masks_[std::size_t(c.a) * kWords];
     const bool b_mov = c.b_particle && sb_.movable[c.b];
-    if (b_mov) used |= color_masks_[c.b];
-    int color = 64;
-    if (~used != 0) {
-      color = __builtin_ctzll(~used);
-      const std::uint64_t bit = 1ull << color;
-      color_masks_[c.a] |= bit;
-      if (b_mov) color_masks_[c.b] |= bit;
+    std::uint64_t* mb = b_mov ? &color_masks_[std::size_t(c.b) * kWords] : nullptr;
+    int color = kMaxColors;
+    for (int w = 0; w < kWords; ++w) {
+      const std::uint64_t used = mb ? ma[w] | mb[w] : ma[w];
+      if (~used == 0) continue;
+      const int bit = __builtin_ctzll(~used);
+      color = 64 * w + bit;
+      ma[w] |= 1ull << bit;
+      if (mb) mb[w] |= 1ull << bit;
+      break;
     }
     c.color = static_cast<std::uint16_t>(color);
     ++color_count_[color];
@@ -831,14 +859,14 @@ void World::solveMain() {
   constexpr std::uint32_t kMinParallelColor = 256;
   // The sweeps stream through a solver-side copy in that order: each
   // colour's contacts packed kSphereBatchLanes to a batch (structure of
-  // arrays, solver.h), the contacts beyond 64 colours in a plain list;
+  // arrays, solver.h), the contacts beyond kMaxColors in a plain list;
   // impulses are copied back to the key-ordered list after the solve.
   constexpr std::uint32_t W = kSphereBatchLanes;
-  std::uint32_t first_lane[64];  // next lane of each colour
+  std::uint32_t first_lane[kMaxColors];  // next lane of each colour
   problem_.batch_begin.assign(1, 0);
   problem_.parallel_colors = 0;
   for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < 64; ++k) {
+    for (int k = 0; k < kMaxColors; ++k) {
       const bool large = color_count_[k] >= kMinParallelColor;
       if (color_count_[k] == 0 || large != (pass == 0)) continue;
       first_lane[k] = problem_.batch_begin.back() * W;
@@ -859,7 +887,7 @@ void World::solveMain() {
   }
   for (std::uint32_t i = 0; i < nc; ++i) {
     const SphereContact& c = sphere_contacts_[i];
-    if (c.color >= 64) {
+    if (c.color >= kMaxColors) {
       serial_contacts_.push_back(c);
       serial_source_.push_back(i);
       continue;
@@ -885,7 +913,9 @@ void World::solveMain() {
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
-  for (std::uint32_t k = 0; k < nbatches; ++k) {
+  const std::int64_t nb_i = nbatches;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nb_i * W > kParallelMin)
+  for (std::int64_t k = 0; k < nb_i; ++k) {
     const SphereBatch& batch = sphere_batches_[k];
     for (int l = 0; l < batch.lanes; ++l) batch.getImpulses(l, sphere_contacts_[batch_source_[k * W + l]]);
   }
@@ -900,7 +930,9 @@ void World::solveMain() {
 void World::integrate() {
   const double h = settings_.h;
   const std::size_t np = particles_.size();
-  for (std::size_t i = 0; i < np; ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(np);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
     particles_.v[i] = sb_.m[i].v;
     particles_.w[i] = sb_.m[i].w;
     particles_.x[i] += h * sb_.m[i].v;
@@ -945,7 +977,9 @@ void World::storeImpulses() {
   auto fixedParticle = [&](std::uint64_t i) { return i < np && !sb_.movable[i]; };
   keepFrozen(prev_pp_, [&](std::uint64_t k) { return fixedParticle(k >> 32) && fixedParticle((k >> 8) & 0xFFFFFFu); });
   prev_pp_.resize(num_pp_contacts_);
-  for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
+  const std::int64_t npp = num_pp_contacts_;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npp > kParallelMin)
+  for (std::int64_t i = 0; i < npp; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }
@@ -959,7 +993,9 @@ void World::storeImpulses() {
   });
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
-  for (std::size_t i = 0; i < nps; ++i) {
+  const std::int64_t nps_i = static_cast<std::int64_t>(nps);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nps_i > kParallelMin)
+  for (std::int64_t i = 0; i < nps_i; ++i) {
     const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
     prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
   }

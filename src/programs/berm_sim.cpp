@@ -366,9 +366,17 @@ bool printTiltBox(const Options& o) {
   spec.compartment_height = o.rig_height;
   spec.threads = o.threads;
   spec.progress = [](const char* phase, double angle, double slide, const StepStats& st) {
-    if (std::string(phase) == "tilt")
-      std::fprintf(stderr, "berm_sim: tilt-box: %.2f deg, slide %.2f mm, %u contacts, %d sweeps, residual %.2g m/s\n",
-                   angle, 1e3 * slide, st.solve.sphere_contacts, st.solve.iterations, st.solve.residual);
+    const std::string p(phase);
+    if (p == "tilt")
+      std::fprintf(stderr, "berm_sim: tilt-box: %.2f deg, slide %.2f mm, %u contacts (%u beyond the colours), "
+                   "%d sweeps, residual %.2g m/s\n",
+                   angle, 1e3 * slide, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
+                   st.solve.residual);
+    else if (p == "rest" && slide > 0.0)  // slide: the time at rest so far
+      std::fprintf(stderr, "berm_sim: tilt-box: rest %.2f s (0.5-2 s, until settled), %u contacts (%u beyond the "
+                   "colours), %d sweeps, kinetic energy %.3g J\n",
+                   slide, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
+                   st.kinetic_energy);
     else
       std::fprintf(stderr, "berm_sim: tilt-box: %s\n", phase);
   };

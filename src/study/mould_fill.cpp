@@ -82,10 +82,12 @@ double kePerParticle(const World& w) {
   return n ? w.kineticEnergy() / static_cast<double>(n) : 0.0;
 }
 
-double settleWorld(World& w, double thr, double min_s, double max_s) {
+double settleWorld(World& w, double thr, double min_s, double max_s,
+                   const std::function<void(double settled_s)>& after_step) {
   const double t0 = w.time();
   while (w.time() - t0 < max_s - 1e-12) {
     w.step();
+    if (after_step) after_step(w.time() - t0);
     if (w.time() - t0 >= min_s - 1e-12 && kePerParticle(w) < thr) break;
   }
   return w.time() - t0;

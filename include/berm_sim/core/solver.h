@@ -243,6 +243,7 @@ struct SolverStats {
   std::uint32_t body_contacts = 0;
   std::uint32_t joint_rows = 0;
   std::uint32_t colors = 0;
+  std::uint32_t serial_sphere_contacts = 0;  // beyond the colours: swept one by one
 };
 
 class Solver {

@@ -202,6 +202,7 @@ class World {
   std::vector<JointRowSpec> row_specs_;
   std::uint32_t num_pp_contacts_ = 0;  // sphere_contacts_[0, n) are particle pairs
   std::vector<std::uint32_t> impact_index_;  // sphere contacts in the impact sub-stage
+  std::vector<std::uint8_t> impact_flag_;    // scratch: which sphere contacts are impacts
   std::vector<std::uint32_t> impact_body_index_;
   std::vector<BodyContact> impact_body_contacts_;
   std::vector<JointRow> impact_rows_;
@@ -216,7 +217,8 @@ class World {
   std::vector<std::uint32_t> serial_source_;     // serial_contacts_[i] = sphere_contacts_[serial_source_[i]]
   AabbTree shape_tree_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
-  std::vector<std::uint64_t> color_masks_;
+  static constexpr int kMaxColors = 256;       // sphere-contact colours (solveMain)
+  std::vector<std::uint64_t> color_masks_;     // kMaxColors / 64 words per entity
   std::vector<std::uint32_t> color_count_;
   /// A contact's impulses kept for the next step's warm start, in world
   /// axes: the tangent basis is rebuilt from the normal every step and may

@@ -27,7 +27,10 @@ double kePerParticle(const World& w);
 
 /// Steps until at least min_s has passed and the kinetic energy per particle
 /// is below `ke_threshold_j`, or max_s has passed. Returns the simulated time.
-double settleWorld(World& w, double ke_threshold_j, double min_s, double max_s);
+/// `after_step`, if set, is called after every step with the time settled
+/// so far (progress reports).
+double settleWorld(World& w, double ke_threshold_j, double min_s, double max_s,
+                   const std::function<void(double settled_s)>& after_step = {});
 
 /// The default settling threshold: 1e-6 g m_mean x 1 m per particle (rms
 /// speed ~4 mm/s), m_mean the mean mass of spheres of `diameters`.

@@ -63,9 +63,10 @@ struct TiltBoxSpec {
   int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
   double tolerance = 1e-4;       // PGS tolerance [m/s]
   int threads = 1;
-  /// Called about every `progress_interval_s` of simulated tilt (and once
-  /// at the start of the fill and rest phases): phase ("fill", "rest",
-  /// "tilt"), tilt angle [deg], slide [m], the last step's statistics.
+  /// Called once at the start of the fill and rest phases (slide_m 0), then
+  /// about every `progress_interval_s` of simulated rest and tilt: phase
+  /// ("fill", "rest", "tilt"), tilt angle [deg], slide [m] (for "rest": the
+  /// time at rest so far [s]), the last step's statistics.
   std::function<void(const char* phase, double angle_deg, double slide_m, const StepStats& last)> progress;
   double progress_interval_s = 0.5;
 };
