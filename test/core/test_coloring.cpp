@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <set>
 
 #include "berm_sim/core/world.h"
 
@@ -15,6 +16,8 @@ namespace {
 
 struct Hub {
   std::uint32_t contacts = 0, colors = 0, serial = 0;
+  std::uint32_t boulder_colors = 0;  // distinct colours among the boulder's coloured contacts
+  std::uint32_t boulder_colored = 0;  // the boulder's contacts within the colours
   std::uint64_t hash = 0;
 };
 
@@ -45,6 +48,15 @@ Hub hub(int n, int threads) {
   h.colors = w.stats().solve.colors;
   h.serial = w.stats().solve.serial_sphere_contacts;
   h.hash = w.stateHash();
+  // Contacts of one colour share no movable particle: every coloured
+  // contact of the boulder (particle 0) has a colour of its own.
+  std::set<std::uint16_t> seen;
+  for (const SphereContact& c : w.sphereContacts()) {
+    if ((c.a != 0 && c.b != 0) || c.color >= 256) continue;
+    ++h.boulder_colored;
+    seen.insert(c.color);
+  }
+  h.boulder_colors = static_cast<std::uint32_t>(seen.size());
   return h;
 }
 
@@ -57,6 +69,8 @@ TEST(Coloring, ABoulderWith200ContactsIsSweptInBatches) {
   EXPECT_GE(one.colors, 200u);
   EXPECT_LE(one.colors, 256u);
   EXPECT_EQ(one.serial, 0u);
+  EXPECT_EQ(one.boulder_colored, 200u);
+  EXPECT_EQ(one.boulder_colors, one.boulder_colored) << "two contacts of the boulder share a colour";
   EXPECT_EQ(one.hash, two.hash) << "1 and 2 threads differ";
   std::printf("coloring: 200 pebbles: %u contacts, %u colours, %u serial\n", one.contacts, one.colors, one.serial);
 }
@@ -68,6 +82,7 @@ TEST(Coloring, ContactsBeyondTheColoursAreSolvedSeriallyAlike) {
   EXPECT_GE(one.contacts, 300u);
   EXPECT_EQ(one.colors, 256u);
   EXPECT_GE(one.serial, 300u - 256u);
+  EXPECT_EQ(one.boulder_colors, one.boulder_colored) << "two contacts of the boulder share a colour";
   EXPECT_EQ(one.hash, two.hash) << "1 and 2 threads differ";
   std::printf("coloring: 300 pebbles: %u contacts, %u colours, %u serial\n", one.contacts, one.colors, one.serial);
 }
