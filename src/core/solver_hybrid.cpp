@@ -55,7 +55,7 @@ SolverStats HybridSolver::solve(SolverProblem& p, const SolverSettings& set) {
   st.body_contacts = static_cast<std::uint32_t>(bcs.size());
   st.sphere_contacts = p.numSphereContacts();
   st.colors = p.numColors();
-  st.serial_sphere_contacts = p.sphere_contacts ? static_cast<std::uint32_t>(p.sphere_contacts->size()) : 0;
+  st.serial_sphere_contacts = p.numSerialSphereContacts();
 
   if (n > 0) {
     matrix_.resize(n, n);

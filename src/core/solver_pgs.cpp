@@ -263,7 +263,7 @@ SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
   st.body_contacts = static_cast<std::uint32_t>(bcs.size());
   st.sphere_contacts = p.numSphereContacts();
   st.colors = p.numColors();
-  st.serial_sphere_contacts = p.sphere_contacts ? static_cast<std::uint32_t>(p.sphere_contacts->size()) : 0;
+  st.serial_sphere_contacts = p.numSerialSphereContacts();
   for (int it = 0; it < set.max_iterations; ++it) {
     double change = 0.0;
     for (auto& r : rows) change = std::max(change, solveJointRow(r, *p.bodies));

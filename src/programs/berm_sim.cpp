@@ -365,7 +365,7 @@ bool printTiltBox(const Options& o) {
   spec.inside = o.rig_inside;
   spec.compartment_height = o.rig_height;
   spec.threads = o.threads;
-  spec.progress = [](const char* phase, double angle, double slide, const StepStats& st) {
+  spec.progress = [&spec](const char* phase, double angle, double slide, const StepStats& st) {
     const std::string p(phase);
     if (p == "tilt")
       std::fprintf(stderr, "berm_sim: tilt-box: %.2f deg, slide %.2f mm, %u contacts (%u beyond the colours), "
@@ -373,9 +373,9 @@ bool printTiltBox(const Options& o) {
                    angle, 1e3 * slide, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
                    st.solve.residual);
     else if (p == "rest" && slide > 0.0)  // slide: the time at rest so far
-      std::fprintf(stderr, "berm_sim: tilt-box: rest %.2f s (0.5-2 s, until settled), %u contacts (%u beyond the "
+      std::fprintf(stderr, "berm_sim: tilt-box: rest %.2f s (%g-%g s, until settled), %u contacts (%u beyond the "
                    "colours), %d sweeps, kinetic energy %.3g J\n",
-                   slide, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
+                   slide, spec.rest_min_s, spec.rest_max_s, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
                    st.kinetic_energy);
     else
       std::fprintf(stderr, "berm_sim: tilt-box: %s\n", phase);

@@ -213,7 +213,7 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
   if (spec.progress) spec.progress("rest", spec.start_deg, 0.0, world.stats());
   // Progress: the rest phase takes a while at PSD x 0.1 (~90,000 particles).
   double next_rest_report = spec.progress_interval_s;
-  res.rest_s = settleWorld(world, thr, 0.5, 2.0, [&](double settled_s) {
+  res.rest_s = settleWorld(world, thr, spec.rest_min_s, spec.rest_max_s, [&](double settled_s) {
     if (!spec.progress || settled_s + 1e-12 < next_rest_report) return;
     next_rest_report += spec.progress_interval_s;
     spec.progress("rest", spec.start_deg, settled_s, world.stats());

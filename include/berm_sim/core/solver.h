@@ -225,6 +225,10 @@ struct SolverProblem {
 
   std::uint32_t numColors() const { return batch_begin.empty() ? 0 : std::uint32_t(batch_begin.size() - 1); }
   std::uint32_t numSphereContacts() const;
+  /// The sphere contacts beyond the colours (the plain list, swept one by one).
+  std::uint32_t numSerialSphereContacts() const {
+    return sphere_contacts ? static_cast<std::uint32_t>(sphere_contacts->size()) : 0;
+  }
 };
 
 struct SolverSettings {

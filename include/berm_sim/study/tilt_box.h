@@ -62,6 +62,7 @@ struct TiltBoxSpec {
   double h = 2e-3;               // time step [s]
   int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
   double tolerance = 1e-4;       // PGS tolerance [m/s]
+  double rest_min_s = 0.5, rest_max_s = 2.0;  // the rest: at least min, then until settled, at most max
   int threads = 1;
   /// Called once at the start of the fill and rest phases (slide_m 0), then
   /// about every `progress_interval_s` of simulated rest and tilt: phase
