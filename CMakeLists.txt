@@ -50,8 +50,9 @@ target_compile_options(berm_sim_core PRIVATE -Wall -Wextra -Wno-unused-parameter
 set_target_properties(berm_sim_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The PGS kernels are the hot loop: -O3 measured ~4 % faster there (bench_pile).
 set_source_files_properties(src/core/solver_pgs.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
-# The batched kernel: no FMA contraction, so its AVX2 and baseline clones
-# (and the scalar kernel) round alike.
+# The batched kernel (solver_batch_kernel.inc, compiled into solver_batch.cpp
+# for AVX2 and for the baseline): no FMA contraction, so both copies (and the
+# scalar kernel) round alike.
 set_source_files_properties(src/core/solver_batch.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-Wno-psabi;$<$<CONFIG:Release>:-O3>")
 
 # -------------------------------------------------------------- assets ----

@@ -6,6 +6,7 @@
 // penetrating contacts, and in a partly filled (padded) batch.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -70,7 +71,11 @@ SphereContact randomContact(std::uint32_t a, std::uint32_t b, int kind, const So
   return c;
 }
 
-TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
+using SweepFn = double (*)(SphereBatch*, SphereBatch*, const SphereBodyLanes*, double, SolverBodies&);
+
+/// Sweeps 203 random contacts three times with the scalar kernel and with
+/// `sweep_fn`, and expects the same bits everywhere.
+void expectBatchedMatchesScalar(SweepFn sweep_fn) {
   std::mt19937_64 g(7);
   constexpr std::uint32_t n = 4 * 50 + 3;  // the last batch holds 3 of 4 lanes
   SolverBodies scalar = randomBodies(n, g);
@@ -91,8 +96,7 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   for (int sweep = 0; sweep < 3; ++sweep) {
     change_scalar = 0.0;
     for (auto& c : ref) change_scalar = std::max(change_scalar, solveSphereContact(c, scalar));
-    change_batched = sweepSphereBatches(batches.data(), batches.data() + batches.size(), body_lanes.data(),
-                                        kRegularization, batched);
+    change_batched = sweep_fn(batches.data(), batches.data() + batches.size(), body_lanes.data(), kRegularization, batched);
   }
   EXPECT_TRUE(sameBits(change_scalar, change_batched)) << change_scalar << " vs " << change_batched;
   EXPECT_GT(change_scalar, 0.0);
@@ -115,7 +119,21 @@ TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
   for (std::uint32_t e = 0; e < 2 * n; ++e) {
     EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
     EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
+    // The kernel writes whole (v, inv_mass) and (w, inv_inertia) halves back.
+    EXPECT_TRUE(sameBits(batched.m[e].inv_mass, scalar.m[e].inv_mass)) << "entity " << e;
+    EXPECT_TRUE(sameBits(batched.m[e].inv_inertia, scalar.m[e].inv_inertia)) << "entity " << e;
   }
+}
+
+TEST(SolverBatch, EveryLaneMatchesTheScalarKernelBitForBit) {
+  // The kernel this CPU runs (the AVX2 copy where it has AVX2).
+  std::printf("batched kernel on this CPU: %s\n", sphereBatchKernelUsesAvx2() ? "AVX2" : "baseline");
+  expectBatchedMatchesScalar(sweepSphereBatches);
+}
+
+TEST(SolverBatch, TheBaselineKernelMatchesTheScalarKernelToo) {
+  // The copy for CPUs without AVX2, run here whatever this CPU has.
+  expectBatchedMatchesScalar(sweepSphereBatchesBaseline);
 }
 
 TEST(SolverBatch, EachContactAloneGivesTheScalarResidual) {

@@ -296,5 +296,12 @@ double sweepSphereContacts(SolverProblem& p, int threads);
 /// given to setSphereContactDiagonals for the batches' contacts.
 double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
                           double friction_regularization, SolverBodies& s);
+/// The same with the baseline (x86-64: SSE2) copy of the kernel, whatever the
+/// CPU; sweepSphereBatches uses it where the CPU lacks AVX2 (tests compare
+/// the two).
+double sweepSphereBatchesBaseline(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
+                                  double friction_regularization, SolverBodies& s);
+/// True if sweepSphereBatches runs the AVX2 copy of the kernel on this CPU.
+bool sphereBatchKernelUsesAvx2();
 
 }  // namespace berm_sim
