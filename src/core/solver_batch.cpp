@@ -157,7 +157,7 @@ std::uint32_t SolverProblem::numSphereContacts() const {
 double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
                           double friction_regularization, SolverBodies& s) {
 #if BERM_SIM_HAVE_AVX2_KERNEL
-  static const bool has_avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") != 0);
+  static const bool has_avx2 = sphereBatchKernelUsesAvx2();
   if (has_avx2) return avx2::sweep(begin, end, body_lanes, friction_regularization, s);
 #endif
   return baseline::sweep(begin, end, body_lanes, friction_regularization, s);
