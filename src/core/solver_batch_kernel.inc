@@ -12,6 +12,7 @@ namespace BERM_SIM_KERNEL_NS {
 #define BERM_SIM_LANES BERM_SIM_KERNEL_TARGET inline __attribute__((always_inline))
 
 constexpr int W = kSphereBatchLanes;
+static_assert(W == 4, "transpose4, gather and scatter move four lanes");
 typedef double vd __attribute__((vector_size(W * sizeof(double))));
 typedef long long vm __attribute__((vector_size(W * sizeof(long long))));
 

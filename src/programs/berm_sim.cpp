@@ -375,8 +375,8 @@ bool printTiltBox(const Options& o) {
     else if (p == "rest" && slide > 0.0)  // slide: the time at rest so far
       std::fprintf(stderr, "berm_sim: tilt-box: rest %.2f s (%g-%g s, until settled), %u contacts (%u beyond the "
                    "colours), %d sweeps, kinetic energy %.3g J\n",
-                   slide, spec.rest_min_s, spec.rest_max_s, st.solve.sphere_contacts, st.solve.serial_sphere_contacts, st.solve.iterations,
-                   st.kinetic_energy);
+                   slide, spec.rest_min_s, spec.rest_max_s, st.solve.sphere_contacts, st.solve.serial_sphere_contacts,
+                   st.solve.iterations, st.kinetic_energy);
     else
       std::fprintf(stderr, "berm_sim: tilt-box: %s\n", phase);
   };

@@ -167,26 +167,29 @@ TEST(SolverBatch, EachContactAloneGivesTheScalarResidual) {
 TEST(SolverBatch, PaddingLanesWriteNothing) {
   // One real contact in a batch of four: the three padding lanes sit on the
   // same particle with zero coefficients. Written back, they would put that
-  // particle's velocity from before the update over lane 0's result.
-  std::mt19937_64 g(11);
-  SolverBodies batched = randomBodies(4, g);
-  const SolverBodies before = batched;
-  SolverBodies scalar = batched;
-  SphereContact c = randomContact(1, 5, 1, batched, g);
-  c.rhs_n = roundCoefficient(0.4);  // approaching: lane 0 changes both particles
-  SphereContact ref = c;
-  SphereBatch b;
-  std::vector<SphereBodyLanes> body_lanes;
-  b.set(0, c, body_lanes);
-  b.pad();
-  EXPECT_EQ(b.lanes, 1);
-  const double change = sweepSphereBatches(&b, &b + 1, body_lanes.data(), kRegularization, batched);
-  EXPECT_TRUE(sameBits(change, solveSphereContact(ref, scalar)));
-  EXPECT_GT(change, 0.0);
-  EXPECT_NE(batched.m[1].v, before.m[1].v);
-  for (std::size_t e = 0; e < batched.size(); ++e) {
-    EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
-    EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
+  // particle's velocity from before the update over lane 0's result. Both
+  // copies of the kernel (the one this CPU runs and the baseline).
+  for (SweepFn sweep_fn : {&sweepSphereBatches, &sweepSphereBatchesBaseline}) {
+    std::mt19937_64 g(11);
+    SolverBodies batched = randomBodies(4, g);
+    const SolverBodies before = batched;
+    SolverBodies scalar = batched;
+    SphereContact c = randomContact(1, 5, 1, batched, g);
+    c.rhs_n = roundCoefficient(0.4);  // approaching: lane 0 changes both particles
+    SphereContact ref = c;
+    SphereBatch b;
+    std::vector<SphereBodyLanes> body_lanes;
+    b.set(0, c, body_lanes);
+    b.pad();
+    EXPECT_EQ(b.lanes, 1);
+    const double change = sweep_fn(&b, &b + 1, body_lanes.data(), kRegularization, batched);
+    EXPECT_TRUE(sameBits(change, solveSphereContact(ref, scalar)));
+    EXPECT_GT(change, 0.0);
+    EXPECT_NE(batched.m[1].v, before.m[1].v);
+    for (std::size_t e = 0; e < batched.size(); ++e) {
+      EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
+      EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
+    }
   }
 }
 
