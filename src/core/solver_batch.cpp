@@ -70,6 +70,12 @@ namespace {
 }  // namespace
 
 void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes>& blocks) {
+  setLane(l, c);
+  if (!c.b_particle) setBodyLane(l, c, blocks);
+  lanes = static_cast<std::uint8_t>(std::max<int>(lanes, l + 1));
+}
+
+void SphereBatch::setLane(int l, const SphereContact& c) {
   // The coefficients are float-representable (setSphereContactFrame,
   // setSphereContactDiagonals, roundCoefficient): the casts are exact.
   for (int k = 0; k < 3; ++k) {
@@ -89,18 +95,18 @@ void SphereBatch::set(int l, const SphereContact& c, std::vector<SphereBodyLanes
   a[l] = c.a;
   b[l] = c.b;
   b_particle[l] = c.b_particle;
-  if (!c.b_particle) {
-    if (body_lanes == kNoBodyLanes) {
-      body_lanes = static_cast<std::uint32_t>(blocks.size());
-      blocks.emplace_back();  // value-initialised: zero velocities
-    }
-    SphereBodyLanes& bl = blocks[body_lanes];
-    for (int k = 0; k < 3; ++k) {
-      bl.ub[k][l] = c.ub[k];
-      bl.wb[k][l] = c.wb[k];
-    }
+}
+
+void SphereBatch::setBodyLane(int l, const SphereContact& c, std::vector<SphereBodyLanes>& blocks) {
+  if (body_lanes == kNoBodyLanes) {
+    body_lanes = static_cast<std::uint32_t>(blocks.size());
+    blocks.emplace_back();  // value-initialised: zero velocities
   }
-  lanes = static_cast<std::uint8_t>(std::max<int>(lanes, l + 1));
+  SphereBodyLanes& bl = blocks[body_lanes];
+  for (int k = 0; k < 3; ++k) {
+    bl.ub[k][l] = c.ub[k];
+    bl.wb[k][l] = c.wb[k];
+  }
 }
 
 void SphereBatch::pad() {
@@ -144,6 +150,32 @@ void setSphereContactDiagonals(SphereContact& c, double ima, double iia, double 
 
 void SphereBatch::getImpulses(int l, SphereContact& c) const {
   for (int k = 0; k < 6; ++k) c.lambda[k] = lambda[k][l];
+}
+
+void applySphereBatchImpulses(const SphereBatch* begin, const SphereBatch* end, SolverBodies& s) {
+  // Streams the batches the warm start has just packed (in colour order)
+  // instead of picking the contacts out of the key-ordered list.
+  for (const SphereBatch* b = begin; b != end; ++b) {
+    for (int l = 0; l < b->lanes; ++l) {
+      const Vec3 n(b->n[0][l], b->n[1][l], b->n[2][l]);
+      const Vec3 t1(b->t1[0][l], b->t1[1][l], b->t1[2][l]);
+      const Vec3 t2 = n.cross(t1);
+      const double l0 = b->lambda[0][l], l1 = b->lambda[1][l], l2 = b->lambda[2][l];
+      const double l3 = b->lambda[3][l], l4 = b->lambda[4][l], l5 = b->lambda[5][l];
+      const Vec3 p = l0 * n + l1 * t1 + l2 * t2;
+      const Vec3 ang = l2 * t1 - l1 * t2;
+      const Vec3 m = l3 * t1 + l4 * t2 + l5 * n;
+      EntityMotion& ea = s.m[b->a[l]];
+      ea.v += ea.inv_mass * p;
+      ea.w += ea.inv_inertia * (double(b->ra[l]) * ang + m);
+      if (!b->b_particle[l]) continue;
+      // A particle that cannot move may be shared within a colour: not written.
+      EntityMotion& eb = s.m[b->b[l]];
+      if (!(eb.inv_mass > 0.0 || eb.inv_inertia > 0.0)) continue;
+      eb.v -= eb.inv_mass * p;
+      eb.w += eb.inv_inertia * (double(b->rb[l]) * ang - m);
+    }
+  }
 }
 
 std::uint32_t SolverProblem::numSphereContacts() const {

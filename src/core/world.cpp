@@ -8,6 +8,8 @@
 #include <cstring>
 #include <set>
 
+#include <omp.h>
+
 #include "berm_sim/core/spook.h"
 #include "berm_sim/core/trimesh.h"
 
@@ -141,6 +143,9 @@ void World::step() {
   spookRhs();
   applyForces();
   warmStart();
+  colorSphereContacts();
+  packSphereBatches();
+  applyWarmStart();
   solveMain();
   const auto t2 = Clock::now();
   integrate();
@@ -353,12 +358,23 @@ void World::collideParticleShapes() {
     };
 
     if (shape.type == ShapeType::Plane) {
+      // Every particle against the plane, tested in parallel; the contacts
+      // are then made in particle order.
       const PlaneGeom plane = worldPlane(shape, pose);
-      for (std::uint32_t i = 0; i < np; ++i) {
-        if (!sb_.movable[i] && !b_dynamic) continue;
+      plane_hit_.resize(np);
+      plane_cp_.resize(np);
+      const std::int64_t n_i = static_cast<std::int64_t>(np);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n_i > kParallelMin)
+      for (std::int64_t i = 0; i < n_i; ++i) {
         const double r = particles_.radius[i];
-        const int n = collideSpherePlane(particles_.x[i], r, plane, margin(r), cps);
-        emit(i, n, r, 2.0 * r);
+        plane_hit_[i] = (sb_.movable[i] || b_dynamic) &&
+                        collideSpherePlane(particles_.x[i], r, plane, margin(r), &plane_cp_[i]) > 0;
+      }
+      for (std::uint32_t i = 0; i < np; ++i) {
+        if (!plane_hit_[i]) continue;
+        cps[0] = plane_cp_[i];
+        const double r = particles_.radius[i];
+        emit(i, 1, r, 2.0 * r);
       }
       continue;
     }
@@ -784,26 +800,40 @@ void World::applyForces() {
 }
 
 void World::warmStart() {
+  // Looks the contacts' impulses up in the last step's; they are applied to
+  // the velocities once the sphere contacts are coloured (applyWarmStart).
   stats_.warm_started = 0;
   if (!settings_.warm_start) return;
+  // Particle pairs then particle-shape contacts, each in ascending key order:
+  // each thread merges its share of a range with the stored list from the
+  // first key of its share on (the result does not depend on the split).
+  auto lookUp = [&](const std::vector<StoredImpulse>& prev, std::uint32_t begin, std::uint32_t end) {
+    const std::int64_t n = std::int64_t(end) - begin;
+    std::uint32_t found = 0;
+#pragma omp parallel num_threads(settings_.threads) if (n > kParallelMin) reduction(+ : found)
+    {
+      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
+      if (i0 < i1) {
+        const std::uint64_t first = sphere_contacts_[i0].key;
+        std::size_t cursor = std::size_t(
+            std::lower_bound(prev.begin(), prev.end(), first,
+                             [](const StoredImpulse& r, std::uint64_t k) { return r.key < k; }) -
+            prev.begin());
+        for (std::int64_t i = i0; i < i1; ++i) {
+          SphereContact& c = sphere_contacts_[i];
+          if (const StoredImpulse* s = findStored(prev, cursor, c.key)) {
+            s->restore(c.n, c.t1, c.t2, c.lambda);
+            ++found;
+          }
+        }
+      }
+    }
+    stats_.warm_started += found;
+  };
+  lookUp(prev_pp_, 0, num_pp_contacts_);
+  lookUp(prev_ps_, num_pp_contacts_, static_cast<std::uint32_t>(sphere_contacts_.size()));
   std::size_t cursor = 0;
-  // Particle pairs then particle-shape contacts, each in ascending key order.
-  for (std::uint32_t i = 0; i < num_pp_contacts_; ++i) {
-    SphereContact& c = sphere_contacts_[i];
-    if (const StoredImpulse* s = findStored(prev_pp_, cursor, c.key)) {
-      s->restore(c.n, c.t1, c.t2, c.lambda);
-      ++stats_.warm_started;
-    }
-  }
-  cursor = 0;
-  for (std::uint32_t i = num_pp_contacts_; i < sphere_contacts_.size(); ++i) {
-    SphereContact& c = sphere_contacts_[i];
-    if (const StoredImpulse* s = findStored(prev_ps_, cursor, c.key)) {
-      s->restore(c.n, c.t1, c.t2, c.lambda);
-      ++stats_.warm_started;
-    }
-  }
-  cursor = 0;
   for (auto& c : body_contacts_) {
     if (const StoredImpulse* s = findStored(prev_body_, cursor, c.key)) {
       s->restore(c.n, c.t1, c.t2, c.lambda);
@@ -821,22 +851,24 @@ void World::warmStart() {
       for (double& l : c.lambda) l *= scale;
     for (auto& r : joint_rows_) r.lambda *= scale;
   }
-  for (auto& c : sphere_contacts_) applySphereContactImpulse(c, sb_);
-  for (auto& c : body_contacts_) applyBodyContactImpulse(c, sb_);
-  for (auto& r : joint_rows_) r.apply(sb_, r.lambda);
 }
 
-void World::solveMain() {
+void World::colorSphereContacts() {
   // Greedy colouring in key order: contacts of one colour share no movable
   // particle. Deterministic, so the sweep order is the same for any thread
   // count. Up to kMaxColors colours (a particle that touches many smaller
   // ones, as in the 60-700 mm PSD, needs a colour per contact); contacts
   // beyond them run serially after the colours.
   constexpr int kWords = kMaxColors / 64;
-  const std::size_t nc = sphere_contacts_.size();
+  const std::uint32_t nc = static_cast<std::uint32_t>(sphere_contacts_.size());
   color_masks_.assign(sb_.size() * kWords, 0);
   color_count_.assign(kMaxColors + 1, 0);
-  for (auto& c : sphere_contacts_) {
+  color_slot_.resize(nc);
+  body_lane_contacts_.clear();
+  serial_contacts_.clear();
+  serial_source_.clear();
+  for (std::uint32_t i = 0; i < nc; ++i) {
+    SphereContact& c = sphere_contacts_[i];
     std::uint64_t* ma = &color_masks_[std::size_t(c.a) * kWords];
     const bool b_mov = c.b_particle && sb_.movable[c.b];
     std::uint64_t* mb = b_mov ? &color_masks_[std::size_t(c.b) * kWords] : nullptr;
@@ -851,54 +883,95 @@ void World::solveMain() {
       break;
     }
     c.color = static_cast<std::uint16_t>(color);
-    ++color_count_[color];
+    color_slot_[i] = color_count_[color]++;  // place within its colour, in key order
+    if (color >= kMaxColors) {
+      serial_contacts_.push_back(c);
+      serial_source_.push_back(i);
+    } else if (!c.b_particle) {
+      body_lane_contacts_.push_back(i);
+    }
   }
   // The sweep order of the colours: those large enough to be worth a barrier
   // first (swept in parallel), then the small ones (swept by one thread).
   // The threshold is a constant, so the order does not depend on threads.
   constexpr std::uint32_t kMinParallelColor = 256;
-  // The sweeps stream through a solver-side copy in that order: each
-  // colour's contacts packed kSphereBatchLanes to a batch (structure of
-  // arrays, solver.h), the contacts beyond kMaxColors in a plain list;
-  // impulses are copied back to the key-ordered list after the solve.
   constexpr std::uint32_t W = kSphereBatchLanes;
-  std::uint32_t first_lane[kMaxColors];  // next lane of each colour
+  color_first_lane_.assign(kMaxColors, 0);
   problem_.batch_begin.assign(1, 0);
   problem_.parallel_colors = 0;
   for (int pass = 0; pass < 2; ++pass) {
     for (int k = 0; k < kMaxColors; ++k) {
       const bool large = color_count_[k] >= kMinParallelColor;
       if (color_count_[k] == 0 || large != (pass == 0)) continue;
-      first_lane[k] = problem_.batch_begin.back() * W;
+      color_first_lane_[k] = problem_.batch_begin.back() * W;
       problem_.batch_begin.push_back(problem_.batch_begin.back() + (color_count_[k] + W - 1) / W);
       if (large) ++problem_.parallel_colors;
     }
   }
-  const std::uint32_t ncolors = problem_.numColors();
-  const std::uint32_t nbatches = problem_.batch_begin[ncolors];
+}
+
+void World::packSphereBatches() {
+  // The sweeps stream through a solver-side copy in colour order: each
+  // colour's contacts packed kSphereBatchLanes to a batch (structure of
+  // arrays, solver.h), in key order within the colour; the contacts beyond
+  // kMaxColors are the plain list serial_contacts_. Impulses are copied back
+  // to the key-ordered list after the solve. Every contact has its own lane
+  // (colorSphereContacts), so the lanes are filled in parallel; the thread
+  // that fills a batch's lane 0 sets its lane count and padding.
+  constexpr std::uint32_t W = kSphereBatchLanes;
+  const std::uint32_t nbatches = problem_.batch_begin[problem_.numColors()];
   sphere_batches_.resize(nbatches);
   sphere_body_lanes_.clear();
-  batch_source_.assign(std::size_t(nbatches) * W, 0);
-  serial_contacts_.clear();
-  serial_source_.clear();
-  for (std::uint32_t k = 0; k < nbatches; ++k) {
-    sphere_batches_[k].lanes = 0;
-    sphere_batches_[k].body_lanes = SphereBatch::kNoBodyLanes;
-  }
-  for (std::uint32_t i = 0; i < nc; ++i) {
+  batch_source_.resize(std::size_t(nbatches) * W);
+  const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+  for (std::int64_t i = 0; i < nc; ++i) {
     const SphereContact& c = sphere_contacts_[i];
-    if (c.color >= kMaxColors) {
-      serial_contacts_.push_back(c);
-      serial_source_.push_back(i);
-      continue;
+    if (c.color >= kMaxColors) continue;
+    const std::uint32_t in_color = color_slot_[i];
+    const std::uint32_t slot = color_first_lane_[c.color] + in_color;
+    const int l = static_cast<int>(slot % W);
+    SphereBatch& batch = sphere_batches_[slot / W];
+    batch.setLane(l, c);
+    batch_source_[slot] = static_cast<std::uint32_t>(i);
+    if (l == 0) {
+      batch.lanes = static_cast<std::uint8_t>(std::min(W, color_count_[c.color] - in_color));
+      batch.body_lanes = SphereBatch::kNoBodyLanes;
+      if (batch.lanes < W) batch.pad();  // the last batch of a colour
     }
-    const std::uint32_t slot = first_lane[c.color]++;
-    sphere_batches_[slot / W].set(static_cast<int>(slot % W), c, sphere_body_lanes_);
-    batch_source_[slot] = i;
   }
-  for (SphereBatch& batch : sphere_batches_) {
-    if (batch.lanes < W) batch.pad();  // the last batch of a colour
+  // Static and kinematic partners' velocities, in key order (one block per
+  // batch that has such a lane, in the order of its first such contact).
+  for (std::uint32_t i : body_lane_contacts_) {
+    const std::uint32_t slot = color_first_lane_[sphere_contacts_[i].color] + color_slot_[i];
+    sphere_batches_[slot / W].setBodyLane(static_cast<int>(slot % W), sphere_contacts_[i], sphere_body_lanes_);
   }
+}
+
+void World::applyWarmStart() {
+  // The looked-up impulses (warmStart) on the velocities: colour by colour,
+  // so each particle takes its contacts' impulses in the same order for any
+  // thread count (one contact per movable particle in a colour: the large
+  // colours in parallel); then the small colours, the serial contacts, the
+  // body contacts and the joint rows.
+  if (!settings_.warm_start) return;
+  const std::int64_t nparallel = problem_.parallel_colors;
+  const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
+  const std::vector<std::uint32_t>& begin = problem_.batch_begin;
+  SphereBatch* batches = sphere_batches_.data();
+#pragma omp parallel num_threads(settings_.threads) if (nc > kParallelMin)
+  for (std::int64_t k = 0; k < nparallel; ++k) {
+#pragma omp for schedule(static)
+    for (std::int64_t i = begin[k]; i < std::int64_t(begin[k + 1]); ++i)
+      applySphereBatchImpulses(batches + i, batches + i + 1, sb_);
+  }
+  applySphereBatchImpulses(batches + begin[nparallel], batches + begin[problem_.numColors()], sb_);
+  for (const auto& c : serial_contacts_) applySphereContactImpulse(c, sb_);
+  for (const auto& c : body_contacts_) applyBodyContactImpulse(c, sb_);
+  for (const auto& r : joint_rows_) r.apply(sb_, r.lambda);
+}
+
+void World::solveMain() {
   problem_.bodies = &sb_;
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
@@ -913,7 +986,8 @@ void World::solveMain() {
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
-  const std::int64_t nb_i = nbatches;
+  constexpr std::uint32_t W = kSphereBatchLanes;
+  const std::int64_t nb_i = static_cast<std::int64_t>(sphere_batches_.size());
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nb_i * W > kParallelMin)
   for (std::int64_t k = 0; k < nb_i; ++k) {
     const SphereBatch& batch = sphere_batches_[k];
@@ -978,10 +1052,12 @@ void World::storeImpulses() {
   keepFrozen(prev_pp_, [&](std::uint64_t k) { return fixedParticle(k >> 32) && fixedParticle((k >> 8) & 0xFFFFFFu); });
   prev_pp_.resize(num_pp_contacts_);
   const std::int64_t npp = num_pp_contacts_;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npp > kParallelMin)
+  double pen = 0.0;  // the largest penetration, read in the same passes
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npp > kParallelMin) reduction(max : pen)
   for (std::int64_t i = 0; i < npp; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
+    pen = std::max(pen, c.depth);
   }
   mergeKept(prev_pp_);
   // Particle-shape contacts here are with non-dynamic shapes; keep only those
@@ -994,10 +1070,11 @@ void World::storeImpulses() {
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
   const std::int64_t nps_i = static_cast<std::int64_t>(nps);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nps_i > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nps_i > kParallelMin) reduction(max : pen)
   for (std::int64_t i = 0; i < nps_i; ++i) {
     const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
     prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
+    pen = std::max(pen, c.depth);
   }
   mergeKept(prev_ps_);
   prev_body_.resize(body_contacts_.size());
@@ -1009,8 +1086,6 @@ void World::storeImpulses() {
   for (const auto& r : joint_rows_) {
     if (r.row_in_joint < joints_[r.joint].impulse.size()) joints_[r.joint].impulse[r.row_in_joint] = r.lambda;
   }
-  double pen = 0.0;
-  for (const auto& c : sphere_contacts_) pen = std::max(pen, c.depth);
   for (const auto& c : body_contacts_) pen = std::max(pen, c.depth);
   stats_.max_penetration = pen;
 }

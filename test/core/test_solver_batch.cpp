@@ -136,6 +136,34 @@ TEST(SolverBatch, TheBaselineKernelMatchesTheScalarKernelToo) {
   expectBatchedMatchesScalar(sweepSphereBatchesBaseline);
 }
 
+TEST(SolverBatch, TheWarmStartOfABatchMovesTheVelocitiesAsItsContacts) {
+  // applySphereBatchImpulses (World's warm start, from the packed batches)
+  // against applySphereContactImpulse contact by contact: the same bits, and
+  // a fixed particle b (every 7th entity) is left as it is.
+  std::mt19937_64 g(11);
+  constexpr std::uint32_t n = 4 * 30 + 2;
+  SolverBodies scalar = randomBodies(n, g);
+  SolverBodies batched = scalar;
+  std::vector<SphereContact> cs;
+  for (std::uint32_t i = 0; i < n; ++i) cs.push_back(randomContact(i, n + i, static_cast<int>(i), scalar, g));
+  std::vector<SphereBatch> batches((n + kSphereBatchLanes - 1) / kSphereBatchLanes);
+  std::vector<SphereBodyLanes> body_lanes;
+  for (std::uint32_t i = 0; i < n; ++i) batches[i / kSphereBatchLanes].set(i % kSphereBatchLanes, cs[i], body_lanes);
+  batches.back().pad();
+  const SolverBodies before = scalar;
+  for (const SphereContact& c : cs) applySphereContactImpulse(c, scalar);
+  applySphereBatchImpulses(batches.data(), batches.data() + batches.size(), batched);
+  int fixed_b = 0, changed = 0;
+  for (std::uint32_t e = 0; e < 2 * n; ++e) {
+    EXPECT_TRUE(sameBits(batched.m[e].v, scalar.m[e].v)) << "entity " << e;
+    EXPECT_TRUE(sameBits(batched.m[e].w, scalar.m[e].w)) << "entity " << e;
+    if (e >= n && !scalar.movable[e] && cs[e - n].b_particle) ++fixed_b;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) changed += !sameBits(batched.m[i].v, before.m[i].v);
+  EXPECT_GT(fixed_b, 3) << "the scene has fixed particle partners";
+  EXPECT_GT(changed, int(n) / 2) << "the impulses moved the particles";
+}
+
 TEST(SolverBatch, EachContactAloneGivesTheScalarResidual) {
   // The batch rebuilds the residual scales dn, dt, dr from the masses; the
   // sweep returns only the largest change, so compare contact by contact

@@ -163,6 +163,12 @@ struct alignas(64) SphereBatch {
   /// non-particle b gives the batch a SphereBodyLanes block at the end of
   /// `body_lanes` (zeroed) unless it has one.
   void set(int l, const SphereContact& c, std::vector<SphereBodyLanes>& body_lanes);
+  /// The two halves of set(), for packing in parallel: setLane copies
+  /// everything but b's body velocities and leaves `lanes` alone (the caller
+  /// sets it); setBodyLane copies those for a non-particle b (one thread at
+  /// a time: it may append a block).
+  void setLane(int l, const SphereContact& c);
+  void setBodyLane(int l, const SphereContact& c, std::vector<SphereBodyLanes>& body_lanes);
   /// Makes the lanes from `lanes` on padding; call it once lanes 0 ...
   /// lanes - 1 are set, before a sweep, if lanes < W.
   void pad();
@@ -286,6 +292,11 @@ double solveBodyContact(BodyContact& c, SolverBodies& s);
 double solveJointRow(JointRow& r, SolverBodies& s);
 /// Applies a contact's stored impulses to the velocities (warm start).
 void applySphereContactImpulse(const SphereContact& c, SolverBodies& s);
+/// The same for every lane of batches [begin, end) of one colour, with the
+/// arithmetic of applySphereContactImpulse on the batch's values (t2 = n x t1
+/// as setSphereContactFrame makes it), so a lane moves the velocities as its
+/// contact would; b is written only if it can move (solver_batch.cpp).
+void applySphereBatchImpulses(const SphereBatch* begin, const SphereBatch* end, SolverBodies& s);
 void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
 /// One sweep over the sphere contacts: the batches colour by colour (in
 /// parallel within a colour), then the serial ones; returns the max change.

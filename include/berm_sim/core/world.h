@@ -162,6 +162,9 @@ class World {
   void applyForces();
   void spookRhs();
   void warmStart();
+  void colorSphereContacts();
+  void packSphereBatches();
+  void applyWarmStart();
   void solveMain();
   void integrate();
   void storeImpulses();
@@ -207,6 +210,8 @@ class World {
   std::vector<BodyContact> impact_body_contacts_;
   std::vector<JointRow> impact_rows_;
   std::vector<std::uint32_t> query_;
+  std::vector<std::uint8_t> plane_hit_;       // (particles) scratch: touches the plane being tested
+  std::vector<ContactPoint> plane_cp_;        // (particles) ... there
   std::vector<std::uint8_t> pair_valid_;      // (candidate pairs) the pair touches
   std::vector<ContactPoint> pair_cp_;         // (candidate pairs) ... there
   std::vector<std::uint32_t> pair_hits_;      // the touching candidates, in pair order
@@ -220,6 +225,9 @@ class World {
   static constexpr int kMaxColors = 256;       // sphere-contact colours (solveMain)
   std::vector<std::uint64_t> color_masks_;     // kMaxColors / 64 words per entity
   std::vector<std::uint32_t> color_count_;
+  std::vector<std::uint32_t> color_slot_;        // (sphere contacts) place within its colour
+  std::vector<std::uint32_t> color_first_lane_;  // (colours) first lane of the colour's batches
+  std::vector<std::uint32_t> body_lane_contacts_;  // coloured sphere contacts with a non-particle b
   /// A contact's impulses kept for the next step's warm start, in world
   /// axes: the tangent basis is rebuilt from the normal every step and may
   /// turn (or switch branch) as the normal turns, so friction and rolling
