@@ -1,4 +1,4 @@
-// Sphere-contact colouring (World::solveMain): a particle touching many
+// Sphere-contact colouring (World::colorSphereContacts): a particle touching many
 // smaller ones (the 60-700 mm PSD has boulders among pebbles) needs a colour
 // per contact. Up to World's 256 colours they are swept in batches; only
 // contacts beyond them go to the serial list, and either way the result is

@@ -222,7 +222,7 @@ class World {
   std::vector<std::uint32_t> serial_source_;     // serial_contacts_[i] = sphere_contacts_[serial_source_[i]]
   AabbTree shape_tree_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;
-  static constexpr int kMaxColors = 256;       // sphere-contact colours (solveMain)
+  static constexpr int kMaxColors = 256;       // sphere-contact colours (colorSphereContacts)
   std::vector<std::uint64_t> color_masks_;     // kMaxColors / 64 words per entity
   std::vector<std::uint32_t> color_count_;
   std::vector<std::uint32_t> color_slot_;        // (sphere contacts) place within its colour
