@@ -303,7 +303,10 @@ SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, dou
       throw AssetError(s.berm_file, "", "the berm file does not exist (its berm was not generated, or its generation failed)");
     const ScenarioResult res = backend.run(s);
     writeScenarioOutputs(dir, res);
-    o.summary = runSummary(res);
+    // The summary as result.json holds it (to its printed digits), as a
+    // resumed or collected (Slurm) sweep reads it: the critical velocities
+    // do not depend on how the results were gathered.
+    o.summary = readRunSummary(dir + "/result.json");
     o.ok = true;
   } catch (const std::exception& e) {
     o.error = e.what();
