@@ -286,6 +286,8 @@ bool printBermRelax(const Options& o) {
   const BermMaterials mats = setupBermMaterials(world.materials(), materialsFor(o));
   std::fprintf(stderr, "berm_sim: berm-relax: %s H = %g m, L = %g m, PSD x %g, h = %g s, %d thread(s)\n",
                spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.length, scale, settings.h, o.threads);
+  cli::FillProgressPrinter printer("berm_sim: berm-relax");
+  spec.progress = std::ref(printer);  // one printer (one clock) for every phase
   const BermReport b = generateBerm(spec, world, mats);
   if (!o.save_file.empty()) {
     BermState st;

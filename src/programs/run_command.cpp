@@ -209,6 +209,8 @@ int runCommand(int argc, char** argv) {
 
   std::fprintf(stderr, "berm_sim: run %s, %s H = %g m, %g km/h, resolution %s, %d thread(s)\n", o.scenario.c_str(),
                type.c_str(), o.height, o.speed, o.resolution.c_str(), s.threads);
+  cli::FillProgressPrinter berm_printer("berm_sim: berm");
+  s.berm_progress = std::ref(berm_printer);  // one printer (one clock) for every phase
   double next = 0.0;
   std::chrono::steady_clock::time_point released;
   s.progress = [&](double t, double v, double x) {

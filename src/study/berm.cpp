@@ -268,6 +268,7 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   ms.max_round_s = spec.max_round_s;
   ms.max_fill_s = spec.max_fill_s;
   ms.final_settle_s = spec.final_settle_s;
+  ms.progress = spec.progress;
   MouldFillReport fr;
   Particles filled = fillMould(ms, diam, settings, world.materials(), fr);
   rep.fill_rounds = fr.rounds;
@@ -280,7 +281,12 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   buildBermWorld(world, g, filled, mats);
   filled = Particles();
   const std::uint64_t s0 = world.stepCount();
-  rep.relax_s = settleWorld(world, thr, spec.min_relax_s, spec.max_relax_s);
+  FillProgress fp;
+  fp.pending = rep.unplaced;
+  fp.fill_s = rep.fill_s;
+  fp.ke_threshold_j = thr;
+  rep.relax_s = settleWorld(world, thr, spec.min_relax_s, spec.max_relax_s,
+                            settleProgress(spec.progress, world, "relax", fp));
   rep.relax_steps = world.stepCount() - s0;
   rep.final_ke_per_particle_j = kePerParticle(world);
 

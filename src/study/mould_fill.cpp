@@ -93,6 +93,22 @@ double settleWorld(World& w, double thr, double min_s, double max_s,
   return w.time() - t0;
 }
 
+std::function<void(double)> settleProgress(const std::function<void(const FillProgress&)>& progress,
+                                           const World& w, const char* phase, const FillProgress& base) {
+  if (!progress) return {};
+  FillProgress fp = base;
+  fp.phase = phase;
+  fp.particles = w.particles().size();
+  fp.ke_per_particle_j = kePerParticle(w);
+  progress(fp);
+  return [&progress, &w, fp](double settled_s) mutable {
+    fp.phase_s = settled_s;
+    fp.particles = w.particles().size();
+    fp.ke_per_particle_j = kePerParticle(w);
+    progress(fp);
+  };
+}
+
 double defaultKeThreshold(const std::vector<double>& diameters, double density, double gravity) {
   if (diameters.empty()) return 0.0;
   double mean_mass = 0.0;
@@ -138,7 +154,21 @@ Particles fillMould(const MouldSpec& spec, const std::vector<double>& diam, cons
     for (std::size_t i = 0; i < p.size(); ++i) grid.insert(p.x[i], p.radius[i]);
     std::vector<std::uint32_t> left_over;
     std::size_t placed = 0;
+    FillProgress fp;
+    fp.round = rep.rounds + 1;
+    fp.fill_s = rep.fill_s;
+    fp.ke_threshold_j = spec.ke_threshold_j;
+    auto report = [&](const char* phase, std::size_t tried) {
+      if (!spec.progress) return;
+      fp.phase = phase;
+      fp.particles = mould->particles().size();
+      fp.pending = pending.size() - tried + left_over.size();
+      spec.progress(fp);
+    };
+    report("insert", 0);
     for (std::uint32_t id : pending) {
+      const std::size_t tried = placed + left_over.size();
+      if (tried > 0 && tried % 10000 == 0) report("insert", tried);
       const double r = 0.5 * diam[id], gap = 1e-3 * diam[id];
       bool ok = false;
       Vec3 c;
@@ -158,8 +188,9 @@ Particles fillMould(const MouldSpec& spec, const std::vector<double>& diam, cons
     pending.swap(left_over);
     if (placed == 0) break;
     const double remaining = spec.max_fill_s - rep.fill_s;
+    fp.pending = pending.size();
     rep.fill_s += settleWorld(*mould, spec.ke_threshold_j, std::min(spec.min_round_s, remaining),
-                              std::min(spec.max_round_s, remaining));
+                              std::min(spec.max_round_s, remaining), settleProgress(spec.progress, *mould, "settle", fp));
   }
   rep.unplaced = pending.size();
 
@@ -175,8 +206,13 @@ Particles fillMould(const MouldSpec& spec, const std::vector<double>& diam, cons
   rep.steps += mould->stepCount();
   mould = newMould();
   mould->particles() = std::move(kept);
+  FillProgress fp;
+  fp.pending = rep.unplaced;
+  fp.fill_s = rep.fill_s;
+  fp.ke_threshold_j = spec.ke_threshold_j;
   rep.fill_s += settleWorld(*mould, spec.ke_threshold_j, spec.final_settle_s,
-                            std::max(spec.final_settle_s, spec.max_round_s));
+                            std::max(spec.final_settle_s, spec.max_round_s),
+                            settleProgress(spec.progress, *mould, "final settle", fp));
   rep.steps += mould->stepCount();
   return std::move(mould->particles());
 }

@@ -151,6 +151,7 @@ Particles generateScenarioBermParticles(const ScenarioSpec& spec, const Material
   bs.psd_scale = spec.psd_scale;
   bs.seed = spec.seed;
   bs.threads = spec.threads;
+  bs.progress = spec.berm_progress;
   World::Settings gs;
   gs.h = std::min(5e-3, 5e-3 * spec.psd_scale);
   gs.iterations = 50;

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "berm_sim/assets/berm_file.h"
@@ -181,10 +182,47 @@ TEST(Berm, SameSeedSameState) {
   r.spec.min_relax_s = 0.04;
   r.spec.max_relax_s = 0.04;
   World a(r.settings), b(r.settings);
-  const BermReport ra = runReduced(r, a), rb = runReduced(r, b);
+  const BermReport ra = runReduced(r, a);
+  // The second run reports its progress: that must change nothing.
+  std::vector<FillProgress> seen;
+  r.spec.progress = [&seen](const FillProgress& p) { seen.push_back(p); };
+  const BermReport rb = runReduced(r, b);
   EXPECT_EQ(ra.particles, rb.particles);
   EXPECT_GT(ra.relax_steps, 0u);
   EXPECT_EQ(a.stateHash(), b.stateHash());
+
+  // The phases in order: rounds of insert then settle, the final settle,
+  // the relaxation; each settling phase reported at its start and after
+  // every step, its simulated time rising by one step each.
+  ASSERT_FALSE(seen.empty());
+  EXPECT_STREQ(seen.front().phase, "insert");
+  EXPECT_EQ(seen.front().round, 1);
+  EXPECT_EQ(seen.front().particles, 0u);
+  std::vector<std::string> phases;
+  for (const FillProgress& p : seen)
+    if (phases.empty() || phases.back() != p.phase) phases.push_back(p.phase);
+  ASSERT_GE(phases.size(), 4u);
+  EXPECT_EQ(phases[phases.size() - 2], "final settle");
+  EXPECT_EQ(phases.back(), "relax");
+  int inserts = 0;
+  for (std::size_t i = 0; i + 2 < phases.size(); ++i) {
+    EXPECT_EQ(phases[i], i % 2 == 0 ? "insert" : "settle");
+    inserts += phases[i] == "insert";
+  }
+  EXPECT_EQ(inserts, rb.fill_rounds);
+  std::uint64_t relax_reports = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    if (std::string(seen[i].phase) != seen[i - 1].phase || std::string(seen[i].phase) == "insert") continue;
+    EXPECT_NEAR(seen[i].phase_s - seen[i - 1].phase_s, r.settings.h, 1e-9);
+    if (std::string(seen[i].phase) == "relax") ++relax_reports;
+  }
+  EXPECT_EQ(relax_reports, rb.relax_steps);
+  EXPECT_NEAR(seen.back().phase_s, rb.relax_s, 1e-9);
+  EXPECT_NEAR(seen.back().fill_s, rb.fill_s, 1e-9);
+  EXPECT_EQ(seen.back().particles, rb.particles);
+  EXPECT_EQ(seen.back().pending, rb.unplaced);
+  EXPECT_DOUBLE_EQ(seen.back().ke_per_particle_j, rb.final_ke_per_particle_j);
+  EXPECT_DOUBLE_EQ(seen.back().ke_threshold_j, rb.ke_threshold_j_per_particle);
   std::printf("berm hash %016llx, again %016llx (%zu particles)\n", (unsigned long long)a.stateHash(),
               (unsigned long long)b.stateHash(), ra.particles);
 }

@@ -35,12 +35,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/core/world.h"
+#include "berm_sim/study/mould_fill.h"
 
 namespace berm_sim {
 
@@ -92,6 +94,9 @@ struct BermSpec {
   double min_relax_s = 0.3;    // relaxation without the flanks, at least [s]
   double max_relax_s = 3.0;    // and at most [s]
   int threads = 1;             // World::Settings::threads for the mould world
+  /// Progress of the fill (MouldSpec::progress) and of the relaxation
+  /// (phase "relax"); changes nothing.
+  std::function<void(const FillProgress&)> progress;
 };
 
 struct BermReport {

@@ -39,6 +39,22 @@ double defaultKeThreshold(const std::vector<double>& diameters, double density, 
 /// The particles whose `keep` flag is set, in order.
 Particles filterParticles(const Particles& p, const std::vector<bool>& keep);
 
+/// Where a fill (fillMould) or a berm generation (generateBerm) is, for
+/// progress reports on the terminal: large berms take hours.
+struct FillProgress {
+  /// "insert" (a round's random insertion), "settle" (a round's settling),
+  /// "final settle" (after trimming above the crest), "relax" (generateBerm:
+  /// without the flanks).
+  const char* phase = "";
+  int round = 0;               // fill round, from 1 (0 for "final settle", "relax")
+  std::size_t particles = 0;   // in the world
+  std::size_t pending = 0;     // sampled diameters not placed yet
+  double phase_s = 0.0;        // settling phases: simulated time so far [s]
+  double fill_s = 0.0;         // simulated fill time before this phase [s]
+  double ke_per_particle_j = 0.0;  // settling phases: kinetic energy per particle now [J]
+  double ke_threshold_j = 0.0;     // and the settled threshold [J]
+};
+
 struct MouldSpec {
   std::vector<PlaneGeom> planes;   // the mould's walls, normals inward
   Vec3 box_lo = Vec3::Zero(), box_hi = Vec3::Zero();  // sampling box
@@ -52,7 +68,17 @@ struct MouldSpec {
   double ke_threshold_j = 0.0;     // per particle; must be > 0
   double min_round_s = 0.15, max_round_s = 1.0, max_fill_s = 6.0;
   double final_settle_s = 0.1;     // after trimming, at least [s]
+  /// Called when each phase starts, every 10,000 insertions and after every
+  /// settling step (the caller throttles what it prints). Changes nothing.
+  std::function<void(const FillProgress&)> progress;
 };
+
+/// For settleWorld's after_step: reports `base` with `phase` for world `w`
+/// now (the phase starts) and returns a callback that reports it after every
+/// step (phase_s, particles, ke_per_particle_j updated). Empty when
+/// `progress` is. `progress` and `w` must outlive the callback.
+std::function<void(double)> settleProgress(const std::function<void(const FillProgress&)>& progress,
+                                           const World& w, const char* phase, const FillProgress& base);
 
 struct MouldFillReport {
   int rounds = 0;

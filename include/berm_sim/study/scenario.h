@@ -79,6 +79,8 @@ struct ScenarioSpec {
   /// Called every output sample: simulated time [s], chassis speed [m/s],
   /// largest wheel x [m].
   std::function<void(double t, double speed, double max_wheel_x)> progress;
+  /// Called while the berm is generated (BermSpec::progress), if it is.
+  std::function<void(const FillProgress&)> berm_progress;
 };
 
 /// One output sample of the chassis.
