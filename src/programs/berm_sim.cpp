@@ -25,6 +25,7 @@
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/study/berm.h"
+#include "berm_sim/study/fill_progress.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/scenario.h"
 #include "berm_sim/study/tilt_box.h"
@@ -286,7 +287,7 @@ bool printBermRelax(const Options& o) {
   const BermMaterials mats = setupBermMaterials(world.materials(), materialsFor(o));
   std::fprintf(stderr, "berm_sim: berm-relax: %s H = %g m, L = %g m, PSD x %g, h = %g s, %d thread(s)\n",
                spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.length, scale, settings.h, o.threads);
-  cli::FillProgressPrinter printer("berm_sim: berm-relax");
+  FillProgressPrinter printer("berm_sim: berm-relax");
   spec.progress = std::ref(printer);  // one printer (one clock) for every phase
   const BermReport b = generateBerm(spec, world, mats);
   if (!o.save_file.empty()) {
@@ -303,12 +304,15 @@ bool printBermRelax(const Options& o) {
       "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
       "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
       "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
-      "\"relax_s\": %.2f, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, \"threads\": %d, \"wall_s\": %.1f, "
-      "\"target_deg\": [35, 39], \"pass\": %s}\n",
+      "\"relax_s\": %.2f, \"relax_settled\": %s, \"ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
+      "\"final_ke_per_particle_j\": %.3g, \"ravelling\": %zu, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, "
+      "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [35, 39], \"pass\": %s}\n",
       spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
       spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
       b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
-      b.batter_deg_right, b.fill_s, b.relax_s, b.final_max_speed_m_s, settings.h, o.threads, b.wall_s,
+      b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", b.ke_threshold_j_per_particle,
+      b.final_ke_criterion_j, b.final_ke_per_particle_j, b.ravelling, b.final_max_speed_m_s, settings.h, o.threads,
+      b.wall_s,
       pass ? "true" : "false");
   emit();
   return pass;
@@ -382,9 +386,13 @@ bool printTiltBox(const Options& o) {
     else
       std::fprintf(stderr, "berm_sim: tilt-box: %s\n", phase);
   };
+  FillProgressPrinter fill_printer("berm_sim: tilt-box");
+  spec.fill_progress = std::ref(fill_printer);
   std::fprintf(stderr, "berm_sim: tilt-box: mu_s %g, mu_r %g, PSD x %g, %g deg/s, h = %g s, %d thread(s)\n",
                spec.mu_s, spec.mu_r, spec.psd_scale, spec.tilt_rate_deg_s, spec.h, o.threads);
   const TiltBoxResult r = runTiltBox(spec);
+  char slide_deg[32] = "null";  // the slide threshold was not passed before the slip
+  if (r.slide_deg > 0.0) std::snprintf(slide_deg, sizeof slide_deg, "%.2f", r.slide_deg);
   const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
   const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
   out(
@@ -392,11 +400,13 @@ bool printTiltBox(const Options& o) {
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
       "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
       "\"rig_inside_m\": %g, \"rig_height_m\": %g, \"psd\": \"%s\", \"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
+      "\"slip_window_s\": %g, \"creep_m\": %.4f, \"slide_deg\": %s, "
       "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
       "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
       r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
       (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
       r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, spec.psd.name.c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
+      spec.slip_window_s, r.creep_m, slide_deg,
       spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
       calibrated ? (in_band ? "true" : "false") : "null");
   emit();

@@ -1,7 +1,6 @@
 // Helpers shared by the berm_sim commands (argument parsing, usage errors).
 #pragma once
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,7 +10,6 @@
 #include <utility>
 
 #include "berm_sim/assets/yaml_util.h"
-#include "berm_sim/study/mould_fill.h"
 
 namespace berm_sim::cli {
 
@@ -76,54 +74,5 @@ bool parseOptions(int argc, char** argv, const char* usage, std::initializer_lis
   }
   return true;
 }
-
-/// Prints the progress of a berm generation (BermSpec::progress) to stderr:
-/// a line when a phase or fill round starts and one every `interval_s` of
-/// wall time in between, each with the wall time since the first. Pass it by
-/// std::ref: generateBerm copies the callback into the fill.
-class FillProgressPrinter {
- public:
-  explicit FillProgressPrinter(std::string prefix, double interval_s = 30.0)
-      : prefix_(std::move(prefix)), interval_s_(interval_s) {}
-
-  void operator()(const FillProgress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (!started_) {
-      start_ = now;
-      started_ = true;
-    }
-    const double wall = std::chrono::duration<double>(now - start_).count();
-    const std::string phase = p.phase;
-    const bool starts = phase != phase_ || p.round != round_;
-    if (!starts && wall < next_) return;
-    phase_ = phase;
-    round_ = p.round;
-    next_ = wall + interval_s_;
-    char what[96];
-    if (phase == "insert" || phase == "settle")
-      std::snprintf(what, sizeof what, "fill round %d, %s", p.round, phase == "insert" ? "inserting" : "settling");
-    else
-      std::snprintf(what, sizeof what, "%s", phase == "relax" ? "relaxing without the flanks" : p.phase);
-    if (phase == "insert") {
-      std::fprintf(stderr, "%s: %s: %zu particles in the mould, %zu to place, %.0f s wall\n", prefix_.c_str(), what,
-                   p.particles, p.pending, wall);
-    } else {
-      std::fprintf(stderr,
-                   "%s: %s %.2f s (after %.2f s of fill): %zu particles, KE %.2e J per particle (settled below "
-                   "%.2e), %.0f s wall\n",
-                   prefix_.c_str(), what, p.phase_s, p.fill_s, p.particles, p.ke_per_particle_j, p.ke_threshold_j,
-                   wall);
-    }
-  }
-
- private:
-  std::string prefix_;
-  double interval_s_;
-  bool started_ = false;
-  std::chrono::steady_clock::time_point start_;
-  std::string phase_;
-  int round_ = -1;
-  double next_ = 0.0;
-};
 
 }  // namespace berm_sim::cli

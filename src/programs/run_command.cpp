@@ -10,6 +10,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/yaml_util.h"
 #include "berm_sim/render/run_frames.h"
+#include "berm_sim/study/fill_progress.h"
 #include "berm_sim/study/scenario.h"
 #include "cli.h"
 #include "commands.h"
@@ -209,7 +210,7 @@ int runCommand(int argc, char** argv) {
 
   std::fprintf(stderr, "berm_sim: run %s, %s H = %g m, %g km/h, resolution %s, %d thread(s)\n", o.scenario.c_str(),
                type.c_str(), o.height, o.speed, o.resolution.c_str(), s.threads);
-  cli::FillProgressPrinter berm_printer("berm_sim: berm");
+  FillProgressPrinter berm_printer("berm_sim: berm");
   s.berm_progress = std::ref(berm_printer);  // one printer (one clock) for every phase
   double next = 0.0;
   std::chrono::steady_clock::time_point released;

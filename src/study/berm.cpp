@@ -213,7 +213,8 @@ BermParams bermParams(const BermSpec& spec, const World::Settings& settings) {
   bp.notes = {{"packing_guess", fmt(spec.packing_guess)},
               {"h_s", fmt(settings.h)},
               {"iterations", std::to_string(settings.iterations)},
-              {"max_relax_s", fmt(spec.max_relax_s)}};
+              {"max_relax_s", fmt(spec.max_relax_s)},
+              {"relax_exclude_fraction", fmt(spec.relax_exclude_fraction)}};
   return bp;
 }
 
@@ -231,6 +232,8 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   if (spec.psd.d.size() < 2 || !(spec.psd.density > 0.0)) throw std::invalid_argument("generateBerm: bad PSD");
   if (!(spec.packing_guess > 0.0 && spec.packing_guess < 1.0))
     throw std::invalid_argument("generateBerm: packing_guess must be in (0, 1)");
+  if (!(spec.relax_exclude_fraction >= 0.0 && spec.relax_exclude_fraction <= 0.05))
+    throw std::invalid_argument("generateBerm: relax_exclude_fraction must be in [0, 0.05]");
 
   BermReport rep;
   World::Settings settings = world.settings();
@@ -286,15 +289,19 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   fp.fill_s = rep.fill_s;
   fp.ke_threshold_j = thr;
   rep.relax_s = settleWorld(world, thr, spec.min_relax_s, spec.max_relax_s,
-                            settleProgress(spec.progress, world, "relax", fp));
+                            settleProgress(spec.progress, world, "relax", fp, spec.relax_exclude_fraction),
+                            spec.relax_exclude_fraction);
   rep.relax_steps = world.stepCount() - s0;
   rep.final_ke_per_particle_j = kePerParticle(world);
+  rep.final_ke_criterion_j = kePerParticle(world, spec.relax_exclude_fraction);
+  rep.relax_settled = rep.final_ke_criterion_j < thr;
 
   const Particles& p = world.particles();
   rep.particles = p.size();
   for (std::size_t i = 0; i < p.size(); ++i) {
     rep.solid_volume_m3 += 4.0 / 3.0 * kPi * std::pow(p.radius[i], 3);
     rep.final_max_speed_m_s = std::max(rep.final_max_speed_m_s, p.v[i].norm());
+    if (p.v[i].norm() > kRavelSpeed) ++rep.ravelling;
   }
   rep.packing_fraction = rep.solid_volume_m3 / mould_volume;
   measureBermShape(p, g.length, rep);

@@ -77,34 +77,51 @@ Particles filterParticles(const Particles& p, const std::vector<bool>& keep) {
   return q;
 }
 
-double kePerParticle(const World& w) {
-  const std::size_t n = w.particles().size();
-  return n ? w.kineticEnergy() / static_cast<double>(n) : 0.0;
+double kePerParticle(const World& w, double exclude_fraction) {
+  const Particles& p = w.particles();
+  const std::size_t n = p.size();
+  if (n == 0) return 0.0;
+  const auto k = static_cast<std::size_t>(std::floor(std::clamp(exclude_fraction, 0.0, 1.0) * static_cast<double>(n)));
+  if (k == 0) return w.kineticEnergy() / static_cast<double>(n);
+  if (k >= n) return 0.0;
+  std::vector<double> ke(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.inv_mass[i] <= 0.0) continue;
+    ke[i] = 0.5 * p.v[i].squaredNorm() / p.inv_mass[i] + 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i];
+  }
+  // The n - k smallest first (their order is irrelevant: summed in index order
+  // of the partitioned array, which nth_element fixes for the same input).
+  std::nth_element(ke.begin(), ke.begin() + static_cast<std::ptrdiff_t>(n - k), ke.end());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n - k; ++i) sum += ke[i];
+  return sum / static_cast<double>(n - k);
 }
 
 double settleWorld(World& w, double thr, double min_s, double max_s,
-                   const std::function<void(double settled_s)>& after_step) {
+                   const std::function<void(double settled_s)>& after_step, double exclude_fraction) {
   const double t0 = w.time();
   while (w.time() - t0 < max_s - 1e-12) {
     w.step();
     if (after_step) after_step(w.time() - t0);
-    if (w.time() - t0 >= min_s - 1e-12 && kePerParticle(w) < thr) break;
+    if (w.time() - t0 >= min_s - 1e-12 && kePerParticle(w, exclude_fraction) < thr) break;
   }
   return w.time() - t0;
 }
 
 std::function<void(double)> settleProgress(const std::function<void(const FillProgress&)>& progress,
-                                           const World& w, const char* phase, const FillProgress& base) {
+                                           const World& w, const char* phase, const FillProgress& base,
+                                           double exclude_fraction) {
   if (!progress) return {};
   FillProgress fp = base;
   fp.phase = phase;
+  fp.exclude_fraction = exclude_fraction;
   fp.particles = w.particles().size();
-  fp.ke_per_particle_j = kePerParticle(w);
+  fp.ke_per_particle_j = kePerParticle(w, exclude_fraction);
   progress(fp);
-  return [&progress, &w, fp](double settled_s) mutable {
+  return [&progress, &w, fp, exclude_fraction](double settled_s) mutable {
     fp.phase_s = settled_s;
     fp.particles = w.particles().size();
-    fp.ke_per_particle_j = kePerParticle(w);
+    fp.ke_per_particle_j = kePerParticle(w, exclude_fraction);
     progress(fp);
   };
 }

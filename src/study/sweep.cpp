@@ -15,6 +15,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/fill_progress.h"
 
 namespace berm_sim {
 
@@ -284,9 +285,11 @@ std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows) {
   return o.str();
 }
 
-std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend) {
+std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend,
+                          const std::function<void(const FillProgress&)>& progress) {
   ScenarioSpec s = sweepRunSpec(spec, c, 10.0);
   s.berm_file.clear();
+  s.berm_progress = progress;
   makeDirectories(spec.out_dir + "/berms");
   return backend.make_berm(s, spec.out_dir + "/" + sweepBermFile(spec, c));
 }
@@ -440,6 +443,7 @@ class SweepRunner {
     enum State { Missing, Generating, Ready, Failed } state = Missing;
     std::string file, error;
     std::size_t example = 0;  // a configuration on this berm
+    std::string phase;        // while Generating: fillProgressPhase()
   };
   struct Run {
     enum State { Pending, Running, Done, Skipped, Failed } state = Pending;
@@ -525,7 +529,11 @@ class SweepRunner {
     std::string error;
     std::size_t n = 0;
     try {
-      n = makeSweepBerm(spec_, configs_[b.example], backend_);
+      n = makeSweepBerm(spec_, configs_[b.example], backend_, [this, &b](const FillProgress& p) {
+        std::string phase = fillProgressPhase(p);
+        std::lock_guard<std::mutex> lk(m_);
+        b.phase = std::move(phase);
+      });
     } catch (const std::exception& e) {
       error = e.what();
     }
@@ -612,7 +620,8 @@ class SweepRunner {
     st.running.clear();
     std::size_t pending = 0, running = 0;
     for (const Berm& b : berms_)
-      if (b.state == Berm::Generating) st.running.push_back(b.file + ": generating");
+      if (b.state == Berm::Generating)
+        st.running.push_back(b.file + ": generating" + (b.phase.empty() ? "" : ", " + b.phase));
     for (const std::vector<Run>& rs : runs_)
       for (const Run& r : rs) {
         if (r.state == Run::Pending) ++pending;

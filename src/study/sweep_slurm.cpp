@@ -21,6 +21,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/fill_progress.h"
 
 namespace berm_sim {
 
@@ -571,7 +572,8 @@ int runSweepTask(const std::string& task_file, long index, const SweepBackend& b
     std::printf("berm_sim sweep-task: generating %s\n", name.c_str());
     std::fflush(stdout);
     try {
-      const std::size_t n = makeSweepBerm(spec, t.config, backend);
+      FillProgressPrinter printer("berm_sim sweep-task: " + name, progress_interval_s, stdout);
+      const std::size_t n = makeSweepBerm(spec, t.config, backend, std::ref(printer));
       std::printf("berm_sim sweep-task: %s: %zu particles\n", name.c_str(), n);
       return 0;
     } catch (const std::exception& e) {

@@ -67,6 +67,8 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
     throw std::invalid_argument("tilt box: need 0 <= start angle < max tilt < 90 deg");
   if (!(spec.slide_threshold_m > 0.0 && spec.onset_threshold_m > 0.0))
     throw std::invalid_argument("tilt box: slide thresholds must be > 0");
+  if (!(spec.slip_window_s >= spec.h))
+    throw std::invalid_argument("tilt box: the slip window must be at least one time step");
   if (!(spec.h > 0.0) || spec.iterations < 1 || spec.threads < 1)
     throw std::invalid_argument("tilt box: bad solver settings");
   if (spec.psd.d.size() < 2 || !(spec.psd.density > 0.0)) throw std::invalid_argument("tilt box: bad PSD");
@@ -113,6 +115,7 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
   ms.material = mats.rock;
   ms.seed = spec.seed;
   ms.ke_threshold_j = thr;
+  ms.progress = spec.fill_progress;
   if (spec.progress) spec.progress("fill", 0.0, 0.0, StepStats());
   MouldFillReport fr;
   world.particles() = fillMould(ms, diam, settings, world.materials(), fr);
@@ -238,20 +241,33 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
   const std::uint64_t s_tilt = world.stepCount();
   long long iterations = 0;
   double next_report = t0;
-  bool onset = false;
+  bool onset = false, passed = false;
+  // The slides of the last `window` steps, the oldest at `head` (0 before
+  // the tilt's start).
+  const auto window = static_cast<std::size_t>(std::max(1.0, std::round(spec.slip_window_s / spec.h)));
+  std::vector<double> recent(window, 0.0);
+  std::size_t head = 0;
   while (true) {
     world.step();
     iterations += world.stats().solve.iterations;
     const double angle = tiltAngleDeg(world.body(lo_id));
     const double slide = slideOf() - slide0;
+    const double before = recent[head];  // the slide one window ago
+    recent[head] = slide;
+    head = (head + 1) % window;
     res.max_lift_m = std::max(res.max_lift_m, liftOf());
     if (!onset && slide >= spec.onset_threshold_m) {
       onset = true;
       res.onset_deg = angle;
     }
-    if (slide >= spec.slide_threshold_m) {
+    if (!passed && slide >= spec.slide_threshold_m) {
+      passed = true;
+      res.slide_deg = angle;
+    }
+    if (slide - before >= spec.slide_threshold_m) {
       res.slid = true;
       res.tilt_deg = angle;
+      res.creep_m = before;
       break;
     }
     if (angle >= spec.max_tilt_deg) {

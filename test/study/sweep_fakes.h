@@ -70,12 +70,23 @@ struct FakeBackend {
   std::atomic<int> berms{0}, runs{0};
   int delay_ms = 0;
   double fail_speed = -1.0;  // a run at this speed throws NumericalBlowUp
+  /// A berm reports a relaxation at 0.5 s (berm_progress) and then takes
+  /// this long, for the sweep's status line.
+  int berm_delay_ms = 0;
   SweepBackend backend() {
     SweepBackend b;
     b.make_berm = [this](const ScenarioSpec& s, const std::string& file) {
       ++berms;
       // The spec it gets is the berm's, without a file to load.
       if (!s.berm_file.empty()) throw std::logic_error("berm spec has a berm file");
+      if (berm_delay_ms) {
+        if (!s.berm_progress) throw std::logic_error("berm spec without a progress callback");
+        FillProgress p;
+        p.phase = "relax";
+        p.phase_s = 0.5;
+        s.berm_progress(p);
+        std::this_thread::sleep_for(std::chrono::milliseconds(berm_delay_ms));
+      }
       writeFileAtomically(file, "fake berm " + s.berm.type + "\n");
       return std::size_t(1234);
     };

@@ -101,13 +101,39 @@ void print(const BermReport& b) {
       "berm: %zu particles (%zu removed above the crest, %zu unplaced, %d fill rounds), solid %.4g m^3, "
       "packing %.3f (of the mould)\n"
       "      crest %.3f m, base %.3f m, batter left %.1f deg (%d pts) right %.1f deg (%d pts)\n"
-      "      fill %.2f s (%llu steps), relax %.2f s (%llu steps), KE/particle %.3g J (thr %.3g), max speed %.3g m/s, wall %.1f s, "
-      "%.1f wall s per simulated s\n",
+      "      fill %.2f s (%llu steps), relax %.2f s (%llu steps, %s), KE/particle %.3g J (criterion %.3g, thr %.3g), "
+      "max speed %.3g m/s, %zu ravelling, wall %.1f s, %.1f wall s per simulated s\n",
       b.particles, b.removed_above_crest, b.unplaced, b.fill_rounds, b.solid_volume_m3, b.packing_fraction,
       b.crest_height_m, b.base_width_m, b.batter_deg_left, b.fit_points_left, b.batter_deg_right,
       b.fit_points_right, b.fill_s, (unsigned long long)b.fill_steps, b.relax_s,
-      (unsigned long long)b.relax_steps, b.final_ke_per_particle_j, b.ke_threshold_j_per_particle, b.final_max_speed_m_s, b.wall_s,
+      (unsigned long long)b.relax_steps, b.relax_settled ? "settled" : "at max_relax_s", b.final_ke_per_particle_j,
+      b.final_ke_criterion_j, b.ke_threshold_j_per_particle, b.final_max_speed_m_s, b.ravelling, b.wall_s,
       b.wall_s / (b.fill_s + b.relax_s));
+}
+
+TEST(MouldFill, KePerParticleLeavesOutTheFastest) {
+  // 1,000 equal spheres (m, I = 2/5 m r^2); particle i moves at v_i = 1e-3 i
+  // m/s and spins at w_i = v_i / r, so KE_i = 0.5 m v_i^2 (1 + 2/5) = 0.7 m
+  // v_i^2. Leaving out floor(0.005 x 1000) = 5 (i = 995..999) leaves the
+  // mean over i < 995: 0.7 m 1e-6 sum(i^2) / 995, sum(i^2, i < n) =
+  // (n - 1) n (2n - 1) / 6.
+  World w;
+  const double r = 0.05, rho = 2600.0;
+  for (int i = 0; i < 1000; ++i) w.particles().add(Vec3(i * 0.2, 0, 1), r, rho, 0);
+  for (int i = 0; i < 1000; ++i) {
+    // Reverse order: the fastest are not the last in the arrays.
+    const int k = 999 - i;
+    w.particles().v[i] = Vec3(1e-3 * k, 0, 0);
+    w.particles().w[i] = Vec3(0, 1e-3 * k / r, 0);
+  }
+  const double m = 1.0 / w.particles().inv_mass[0];
+  auto sum_sq = [](double n) { return (n - 1) * n * (2 * n - 1) / 6.0; };
+  EXPECT_NEAR(kePerParticle(w), 0.7 * m * 1e-6 * sum_sq(1000) / 1000, 1e-12);
+  EXPECT_DOUBLE_EQ(kePerParticle(w, 0.0), w.kineticEnergy() / 1000.0);
+  EXPECT_NEAR(kePerParticle(w, 0.005), 0.7 * m * 1e-6 * sum_sq(995) / 995, 1e-12);
+  // Fewer than one particle to leave out: every particle counts.
+  EXPECT_DOUBLE_EQ(kePerParticle(w, 0.0009), kePerParticle(w));
+  EXPECT_DOUBLE_EQ(kePerParticle(World()), 0.0);
 }
 
 TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {
@@ -129,6 +155,15 @@ TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {
   EXPECT_LT(b.batter_deg_right, 40.0);
   EXPECT_GT(b.fit_points_left, 10);
   EXPECT_GT(b.fit_points_right, 10);
+  // The relaxation's figures are those of the final state.
+  EXPECT_DOUBLE_EQ(b.final_ke_criterion_j, kePerParticle(w, r.spec.relax_exclude_fraction));
+  EXPECT_DOUBLE_EQ(b.final_ke_per_particle_j, kePerParticle(w));
+  EXPECT_LE(b.final_ke_criterion_j, b.final_ke_per_particle_j);
+  EXPECT_EQ(b.relax_settled, b.final_ke_criterion_j < b.ke_threshold_j_per_particle);
+  if (!b.relax_settled) EXPECT_NEAR(b.relax_s, r.spec.max_relax_s, 0.5 * r.settings.h);
+  std::size_t ravelling = 0;
+  for (std::size_t i = 0; i < w.particles().size(); ++i) ravelling += w.particles().v[i].norm() > kRavelSpeed;
+  EXPECT_EQ(b.ravelling, ravelling);
   EXPECT_GT(b.crest_height_m, 0.7 * r.spec.geometry.height);
   EXPECT_LT(b.crest_height_m, 1.1 * r.spec.geometry.height);
   // No particle left the segment through the end walls or sank into the terrain.
@@ -221,7 +256,8 @@ TEST(Berm, SameSeedSameState) {
   EXPECT_NEAR(seen.back().fill_s, rb.fill_s, 1e-9);
   EXPECT_EQ(seen.back().particles, rb.particles);
   EXPECT_EQ(seen.back().pending, rb.unplaced);
-  EXPECT_DOUBLE_EQ(seen.back().ke_per_particle_j, rb.final_ke_per_particle_j);
+  EXPECT_DOUBLE_EQ(seen.back().ke_per_particle_j, rb.final_ke_criterion_j);
+  EXPECT_DOUBLE_EQ(seen.back().exclude_fraction, r.spec.relax_exclude_fraction);
   EXPECT_DOUBLE_EQ(seen.back().ke_threshold_j, rb.ke_threshold_j_per_particle);
   std::printf("berm hash %016llx, again %016llx (%zu particles)\n", (unsigned long long)a.stateHash(),
               (unsigned long long)b.stateHash(), ra.particles);
@@ -236,6 +272,11 @@ TEST(Berm, RejectsBadInput) {
   EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
   s = r.spec;
   s.packing_guess = 1.2;
+  EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
+  s = r.spec;
+  s.relax_exclude_fraction = 0.1;  // more than a ravelling surface layer
+  EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
+  s.relax_exclude_fraction = -0.01;
   EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
   w.particles().add(Vec3(0, 0, 1), 0.1, 2600.0, m.rock);
   EXPECT_THROW(generateBerm(r.spec, w, m), std::invalid_argument);

@@ -142,6 +142,27 @@ TEST(Sweep, CriticalVelocitiesFromASyntheticCurveAndSkipsAbovePassing) {
   std::system(("rm -rf '" + out + "'").c_str());
 }
 
+TEST(Sweep, TheStatusShowsWhereABermGenerationIs) {
+  const std::string out = tempDir();
+  SweepSpec s = smallSweep(out);
+  s.scenarios = {"S2"};
+  s.berms = {"tri"};
+  s.heights = {2.0};
+  s.jobs = 1;
+  FakeBackend fake;
+  fake.berm_delay_ms = 600;  // many status lines at 0.02 s apart
+  std::vector<std::string> seen;
+  const SweepOutcome o = runSweep(s, fake.backend(), [&](const SweepStatus& st) {
+    for (const std::string& r : st.running) seen.push_back(r);
+  }, 0.02);
+  EXPECT_TRUE(o.failures.empty());
+  EXPECT_EQ(fake.berms.load(), 1);
+  bool found = false;
+  for (const std::string& r : seen) found = found || r == "berms/tri_H2_L30.berm: generating, relaxing 0.50 s";
+  EXPECT_TRUE(found) << (seen.empty() ? std::string("no status lines") : seen.front());
+  std::system(("rm -rf '" + out + "'").c_str());
+}
+
 TEST(Sweep, AFailedRunIsRecordedAndTheOthersGoOn) {
   const std::string out = tempDir();
   SweepSpec s = smallSweep(out);

@@ -210,9 +210,17 @@ TEST(SweepSlurm, SubmitCollectAndResubmitOnlyWhatIsMissing) {
   EXPECT_EQ(c.runs.size(), 0u);
   EXPECT_EQ(c.submitted, 5u);
 
-  // The berm; then the runs, of which task 2 (30 km/h) dies.
+  // The berm, whose task logs its progress; then the runs, of which task 2
+  // (30 km/h) dies.
+  fake.berm_delay_ms = 1;
+  testing::internal::CaptureStdout();
   slurm.runArray(0, fake.backend());
+  const std::string berm_log = testing::internal::GetCapturedStdout();
+  fake.berm_delay_ms = 0;
   EXPECT_EQ(fake.berms, 1);
+  EXPECT_NE(berm_log.find("berm_sim sweep-task: berms/tri_H2_L30.berm: relaxing without the flanks 0.50 s"),
+            std::string::npos)
+      << berm_log;
   slurm.runArray(1, fake.backend(), {2});
   EXPECT_EQ(fake.runs, 4);
   c = collectSweep(dir, slurm.runner());

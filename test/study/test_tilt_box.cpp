@@ -43,9 +43,9 @@ TiltBoxSpec reducedRig(double mu_s, double mu_r) {
 
 void print(const char* what, const TiltBoxResult& r) {
   std::printf(
-      "%s: tilt %.2f deg (slid %d), onset %.2f deg, %zu particles (%zu upper, %zu unplaced), packing %.3f, "
+      "%s: tilt %.2f deg (slid %d), onset %.2f deg, total slide 10 mm at %.2f deg, creep %.2f mm, %zu particles (%zu upper, %zu unplaced), packing %.3f, "
       "rock %.1f kg, frame %.1f kg, lift %.2f mm, %.1f sweeps/step, %llu steps, wall %.1f s\n",
-      what, r.tilt_deg, r.slid, r.onset_deg, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
+      what, r.tilt_deg, r.slid, r.onset_deg, r.slide_deg, 1e3 * r.creep_m, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
       r.rock_mass_kg, r.frame_mass_kg, 1e3 * r.max_lift_m, r.mean_iterations, (unsigned long long)r.steps,
       r.wall_s);
 }
@@ -66,12 +66,15 @@ TEST(TiltBox, ReducedRigAngleRisesWithFriction) {
   EXPECT_NEAR(low.frame_mass_kg, 600 * 0.035 * 0.1 * (2 * (0.36 + 0.07) + 2 * 0.36), 1e-9);
   // Spheres with mu_s = 0.1 and free rolling shear at a low angle. On this
   // small rig the angle scatters with the sample: 36.1 deg for seed 3 (this
-  // test) and 27.1 deg for seed 1 when written, hence the loose bands.
+  // test) and 27.1 deg for seed 1 when written, 33.4 deg for seed 3 since
+  // the slip criterion (10 mm within 0.5 s; the total slide passed 10 mm at
+  // 32.4 deg, 6.7 mm of it creep), hence the loose bands.
   EXPECT_LT(low.tilt_deg, 40.0);
   EXPECT_GT(low.tilt_deg, 10.0);
   // The calibrated pair holds the same-seed sample steeper: 43.9 deg (seed 3)
-  // and 39.6 deg (seed 1) when written; the 39-43 deg target is for the full
-  // rig.
+  // and 39.6 deg (seed 1) when written, 43.1 deg (seed 3) since the slip
+  // criterion (total slide 10 mm at 42.9 deg); the 39-43 deg target is for
+  // the full rig.
   EXPECT_GT(cal.tilt_deg, low.tilt_deg + 5.0);
   EXPECT_GT(cal.tilt_deg, 33.0);
   EXPECT_LT(cal.tilt_deg, 48.0);

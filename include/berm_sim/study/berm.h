@@ -24,8 +24,18 @@
 //      (empty on entry) receives the terrain, the two end walls (kept: the
 //      result is a berm SEGMENT whose ends are smooth walls, as in the mould)
 //      and a copy of the particles; the flanks are gone.
-//   4. Relax until the kinetic energy per particle is below the threshold
-//      (after at least min_relax_s) or max_relax_s.
+//   4. Relax until the kinetic energy per particle, without the fastest
+//      relax_exclude_fraction of the particles, is below the threshold
+//      (after at least min_relax_s) or max_relax_s. Why the exclusion: after
+//      the mould's removal a few surface particles keep rolling down the
+//      flanks for seconds (ravelling) while the bulk is at rest. In the
+//      Tri H = 2 m, 30 m berm (61,031 particles) 3 s after the removal the
+//      median speed was 0.012 mm/s and the 99th percentile 1.3 mm/s, but
+//      112 particles (0.18 %) still moved faster than 0.1 m/s (up to
+//      1.9 m/s) and the 100 fastest held 99.8 % of the translational kinetic
+//      energy; in the Tra2 H = 4 m, 60 m berm (696,843) 1,002 (0.14 %), up
+//      to 3.9 m/s. Counted in, they kept every full-size relaxation running
+//      to max_relax_s.
 //   5. Measure: the surface profile z(x) (highest sphere cap, per y slice
 //      of one largest diameter) is fitted by least squares on each side
 //      between 20 % and 80 % of the crest height: batter = atan(|slope|).
@@ -93,11 +103,18 @@ struct BermSpec {
   double final_settle_s = 0.1; // settling after trimming above the crest, at least [s]
   double min_relax_s = 0.3;    // relaxation without the flanks, at least [s]
   double max_relax_s = 3.0;    // and at most [s]
+  /// The relaxation's criterion leaves out this fraction of the particles,
+  /// those of highest kinetic energy (ravelling, step 4 above); 0 counts
+  /// all. Must be in [0, 0.05]: a slide of the flank involves far more.
+  double relax_exclude_fraction = 0.005;
   int threads = 1;             // World::Settings::threads for the mould world
   /// Progress of the fill (MouldSpec::progress) and of the relaxation
   /// (phase "relax"); changes nothing.
   std::function<void(const FillProgress&)> progress;
 };
+
+/// BermReport::ravelling counts particles faster than this at the end [m/s].
+constexpr double kRavelSpeed = 0.1;
 
 struct BermReport {
   std::size_t particles = 0;
@@ -117,8 +134,13 @@ struct BermReport {
   double relax_s = 0.0;  // simulated time after the mould's removal [s]
   std::uint64_t fill_steps = 0, relax_steps = 0;
   double ke_threshold_j_per_particle = 0.0;  // as used
-  double final_ke_per_particle_j = 0.0;
+  double final_ke_per_particle_j = 0.0;  // every particle counted
+  /// Without the fastest relax_exclude_fraction (the relaxation's criterion).
+  double final_ke_criterion_j = 0.0;
+  /// The criterion fell below the threshold (false: stopped at max_relax_s).
+  bool relax_settled = false;
   double final_max_speed_m_s = 0.0;   // fastest particle at the end
+  std::size_t ravelling = 0;          // particles faster than kRavelSpeed at the end
   double wall_s = 0.0;   // wall time of generateBerm [s]
 };
 

@@ -22,15 +22,19 @@
 
 namespace berm_sim {
 
-/// Kinetic energy per particle of a world [J] (0 without particles).
-double kePerParticle(const World& w);
+/// Kinetic energy per particle of a world [J] (0 without particles). With
+/// `exclude_fraction` > 0 the floor(exclude_fraction N) particles of highest
+/// kinetic energy (translational + rotational) are left out: the mean over
+/// the other particles (the world's bodies are not counted then).
+double kePerParticle(const World& w, double exclude_fraction = 0.0);
 
-/// Steps until at least min_s has passed and the kinetic energy per particle
-/// is below `ke_threshold_j`, or max_s has passed. Returns the simulated time.
-/// `after_step`, if set, is called after every step with the time settled
-/// so far (progress reports).
+/// Steps until at least min_s has passed and kePerParticle(w,
+/// exclude_fraction) is below `ke_threshold_j`, or max_s has passed. Returns
+/// the simulated time. `after_step`, if set, is called after every step with
+/// the time settled so far (progress reports).
 double settleWorld(World& w, double ke_threshold_j, double min_s, double max_s,
-                   const std::function<void(double settled_s)>& after_step = {});
+                   const std::function<void(double settled_s)>& after_step = {},
+                   double exclude_fraction = 0.0);
 
 /// The default settling threshold: 1e-6 g m_mean x 1 m per particle (rms
 /// speed ~4 mm/s), m_mean the mean mass of spheres of `diameters`.
@@ -51,7 +55,11 @@ struct FillProgress {
   std::size_t pending = 0;     // sampled diameters not placed yet
   double phase_s = 0.0;        // settling phases: simulated time so far [s]
   double fill_s = 0.0;         // simulated fill time before this phase [s]
-  double ke_per_particle_j = 0.0;  // settling phases: kinetic energy per particle now [J]
+  /// Settling phases: kinetic energy per particle now, as the phase's
+  /// criterion counts it ("relax": without the fastest
+  /// BermSpec::relax_exclude_fraction) [J].
+  double ke_per_particle_j = 0.0;
+  double exclude_fraction = 0.0;   // left out of ke_per_particle_j (the fastest)
   double ke_threshold_j = 0.0;     // and the settled threshold [J]
 };
 
@@ -75,10 +83,12 @@ struct MouldSpec {
 
 /// For settleWorld's after_step: reports `base` with `phase` for world `w`
 /// now (the phase starts) and returns a callback that reports it after every
-/// step (phase_s, particles, ke_per_particle_j updated). Empty when
-/// `progress` is. `progress` and `w` must outlive the callback.
+/// step (phase_s, particles, ke_per_particle_j = kePerParticle(w,
+/// exclude_fraction) updated). Empty when `progress` is. `progress` and `w`
+/// must outlive the callback.
 std::function<void(double)> settleProgress(const std::function<void(const FillProgress&)>& progress,
-                                           const World& w, const char* phase, const FillProgress& base);
+                                           const World& w, const char* phase, const FillProgress& base,
+                                           double exclude_fraction = 0.0);
 
 struct MouldFillReport {
   int rounds = 0;

@@ -140,7 +140,10 @@ struct SweepBackend {
 
 /// Generates the berm file of configuration `c` (out_dir/sweepBermFile) with
 /// backend.make_berm and returns its particle count; throws what it throws.
-std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend);
+/// `progress` becomes the scenario's berm_progress (reports of the fill and
+/// relaxation).
+std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend,
+                          const std::function<void(const FillProgress&)>& progress = {});
 
 /// What executeSweepRun did.
 struct SweepRunOutcome {

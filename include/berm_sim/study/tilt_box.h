@@ -21,10 +21,25 @@
 //      through the centre of the interface (x goes downhill); the upper
 //      frame follows through the guide and the rock. Every step the frame's
 //      slide along the guide, relative to the lower compartment, is read.
-//      The tilt angle is the angle at which the slide first exceeds
-//      slide_threshold_m; onset_deg the angle at which it first exceeds
-//      onset_threshold_m. The run stops at the slide or at max_tilt_deg.
+//      The tilt angle is the angle at which the upper compartment slides
+//      off: the first step at which it has slid slide_threshold_m (10 mm)
+//      within the last slip_window_s (0.5 s; counted from the tilt's start
+//      before that). onset_deg is the angle at which the total slide first
+//      exceeds onset_threshold_m, slide_deg where it first exceeds
+//      slide_threshold_m. The run stops at the slip or at max_tilt_deg.
 //
+//      Why within a window: below the slip the sample creeps (PGS, capped
+//      at `iterations` sweeps a step, leaves the friction rows short of
+//      convergence, so the sample yields a little under a steady tangential
+//      load, and grains rearrange in small slips). Tilted from 0 deg at 2 deg/s the full rig's frame
+//      had crept 1.34 mm by 12 deg, 0.2 mm per degree and rising
+//      (2026-12-18), so the total slide (the former criterion: 10 mm in
+//      all) measures creep accumulated since the start, which depends on
+//      the start angle and the tilt rate. A speed alone (10 mm/s over
+//      0.05 s, tried) fires at the first small slip of a few millimetres:
+//      on the CI rig 1-3 deg after the 1 mm onset, far below the sustained
+//      slide. 10 mm within 0.5 s (20 mm/s on average) is neither: creep
+//      there moves the frame 0.1-1 mm per 0.5 s.//
 // Materials: rock-rock from the materials config with mu_s and mu_r
 // overridden; the box surfaces use the config's "terrain" pair with rock
 // (rough: friction 1.0, rolling 0.5), so the failure runs through the rock.
@@ -39,6 +54,7 @@
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/core/world.h"
+#include "berm_sim/study/mould_fill.h"
 
 namespace berm_sim {
 
@@ -57,8 +73,9 @@ struct TiltBoxSpec {
   double tilt_rate_deg_s = 2.0;  // constant tilt rate [deg/s]
   double start_deg = 0.0;        // the rig is set to this angle before the rest phase
   double max_tilt_deg = 70.0;    // give up here
-  double slide_threshold_m = 0.01;
-  double onset_threshold_m = 0.001;
+  double slide_threshold_m = 0.01;   // slid off: this far within slip_window_s [m]
+  double slip_window_s = 0.5;        // [s]
+  double onset_threshold_m = 0.001;  // onset_deg: the total slide passes this [m]
   double h = 2e-3;               // time step [s]
   int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
   double tolerance = 1e-4;       // PGS tolerance [m/s]
@@ -70,12 +87,17 @@ struct TiltBoxSpec {
   /// time at rest so far [s]), the last step's statistics.
   std::function<void(const char* phase, double angle_deg, double slide_m, const StepStats& last)> progress;
   double progress_interval_s = 0.5;
+  /// The fill's own reports (MouldSpec::progress: rounds, insertions,
+  /// settling); changes nothing.
+  std::function<void(const FillProgress&)> fill_progress;
 };
 
 struct TiltBoxResult {
-  bool slid = false;             // the slide threshold was reached
-  double tilt_deg = 0.0;         // angle at slide_threshold_m (max_tilt_deg if !slid)
+  bool slid = false;             // the upper compartment slid off
+  double tilt_deg = 0.0;         // angle at the slip (max_tilt_deg if !slid)
   double onset_deg = 0.0;        // angle at onset_threshold_m (0 if never)
+  double slide_deg = 0.0;        // angle where the total slide passed slide_threshold_m (0 if never)
+  double creep_m = 0.0;          // the total slide a window before the slip: creep [m]
   std::size_t particles = 0;
   std::size_t particles_upper = 0;   // centre above the interface after the rest phase
   std::size_t unplaced = 0;
