@@ -304,13 +304,14 @@ bool printBermRelax(const Options& o) {
       "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
       "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
       "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
-      "\"relax_s\": %.2f, \"relax_settled\": %s, \"ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
+      "\"relax_s\": %.2f, \"relax_settled\": %s, \"relax_exclude_fraction\": %g, \"ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
       "\"final_ke_per_particle_j\": %.3g, \"ravelling\": %zu, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, "
       "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [35, 39], \"pass\": %s}\n",
       spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
       spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
       b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
-      b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", b.ke_threshold_j_per_particle,
+      b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", spec.relax_exclude_fraction,
+      b.ke_threshold_j_per_particle,
       b.final_ke_criterion_j, b.final_ke_per_particle_j, b.ravelling, b.final_max_speed_m_s, settings.h, o.threads,
       b.wall_s,
       pass ? "true" : "false");
@@ -391,8 +392,9 @@ bool printTiltBox(const Options& o) {
   std::fprintf(stderr, "berm_sim: tilt-box: mu_s %g, mu_r %g, PSD x %g, %g deg/s, h = %g s, %d thread(s)\n",
                spec.mu_s, spec.mu_r, spec.psd_scale, spec.tilt_rate_deg_s, spec.h, o.threads);
   const TiltBoxResult r = runTiltBox(spec);
-  char slide_deg[32] = "null";  // the slide threshold was not passed before the slip
+  char slide_deg[32] = "null", creep_m[32] = "null";  // null: the total slide never passed 10 mm; no slip
   if (r.slide_deg > 0.0) std::snprintf(slide_deg, sizeof slide_deg, "%.2f", r.slide_deg);
+  if (r.slid) std::snprintf(creep_m, sizeof creep_m, "%.4f", r.creep_m);
   const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
   const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
   out(
@@ -400,13 +402,13 @@ bool printTiltBox(const Options& o) {
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
       "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
       "\"rig_inside_m\": %g, \"rig_height_m\": %g, \"psd\": \"%s\", \"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
-      "\"slip_window_s\": %g, \"creep_m\": %.4f, \"slide_deg\": %s, "
+      "\"slip_window_s\": %g, \"creep_m\": %s, \"slide_deg\": %s, "
       "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
       "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
       r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
       (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
       r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, spec.psd.name.c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
-      spec.slip_window_s, r.creep_m, slide_deg,
+      spec.slip_window_s, creep_m, slide_deg,
       spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
       calibrated ? (in_band ? "true" : "false") : "null");
   emit();

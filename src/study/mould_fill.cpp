@@ -89,11 +89,20 @@ double kePerParticle(const World& w, double exclude_fraction) {
     if (p.inv_mass[i] <= 0.0) continue;
     ke[i] = 0.5 * p.v[i].squaredNorm() / p.inv_mass[i] + 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i];
   }
-  // The n - k smallest first (their order is irrelevant: summed in index order
-  // of the partitioned array, which nth_element fixes for the same input).
-  std::nth_element(ke.begin(), ke.begin() + static_cast<std::ptrdiff_t>(n - k), ke.end());
+  // The cut: the largest of the n - k smallest. The values below it are
+  // summed in particle order and the ties at the cut added after, so the
+  // bits do not depend on how nth_element arranges the rest.
+  std::vector<double> sorted = ke;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n - k - 1), sorted.end());
+  const double cut = sorted[n - k - 1];
   double sum = 0.0;
-  for (std::size_t i = 0; i < n - k; ++i) sum += ke[i];
+  std::size_t below = 0;
+  for (double e : ke)
+    if (e < cut) {
+      sum += e;
+      ++below;
+    }
+  sum += static_cast<double>(n - k - below) * cut;
   return sum / static_cast<double>(n - k);
 }
 

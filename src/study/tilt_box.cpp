@@ -67,10 +67,10 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
     throw std::invalid_argument("tilt box: need 0 <= start angle < max tilt < 90 deg");
   if (!(spec.slide_threshold_m > 0.0 && spec.onset_threshold_m > 0.0))
     throw std::invalid_argument("tilt box: slide thresholds must be > 0");
-  if (!(spec.slip_window_s >= spec.h))
-    throw std::invalid_argument("tilt box: the slip window must be at least one time step");
   if (!(spec.h > 0.0) || spec.iterations < 1 || spec.threads < 1)
     throw std::invalid_argument("tilt box: bad solver settings");
+  if (!(spec.slip_window_s >= spec.h && spec.slip_window_s <= 10.0))
+    throw std::invalid_argument("tilt box: the slip window must be at least one time step and at most 10 s");
   if (spec.psd.d.size() < 2 || !(spec.psd.density > 0.0)) throw std::invalid_argument("tilt box: bad PSD");
 
   TiltBoxResult res;

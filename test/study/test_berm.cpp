@@ -134,6 +134,29 @@ TEST(MouldFill, KePerParticleLeavesOutTheFastest) {
   // Fewer than one particle to leave out: every particle counts.
   EXPECT_DOUBLE_EQ(kePerParticle(w, 0.0009), kePerParticle(w));
   EXPECT_DOUBLE_EQ(kePerParticle(World()), 0.0);
+  // Ties at the cut: every particle at the same speed gives that energy.
+  for (int i = 0; i < 1000; ++i) {
+    w.particles().v[i] = Vec3(0.1, 0, 0);
+    w.particles().w[i] = Vec3::Zero();
+  }
+  EXPECT_NEAR(kePerParticle(w, 0.005), 0.5 * m * 0.01, 1e-15);
+}
+
+TEST(MouldFill, SettlingLeavesOutTheFastestWhenAsked) {
+  // No gravity: 999 spheres at rest and one flying at 1 m/s. Counted in, the
+  // flyer keeps the kinetic energy per particle at 0.5 m / 1000 for ever, so
+  // settling runs to max_s; without the fastest 0.5 % (4 particles) the rest
+  // is at 0 and settling stops at min_s.
+  World::Settings st;
+  st.gravity = Vec3::Zero();
+  st.h = 1e-3;
+  World w(st);
+  for (int i = 0; i < 1000; ++i) w.particles().add(Vec3(i * 0.2, 0, 1), 0.05, 2600.0, 0);
+  w.particles().v[500] = Vec3(0, 0, 1);
+  const double thr = 1e-9;
+  EXPECT_NEAR(settleWorld(w, thr, 0.01, 0.05, {}, 0.005), 0.01, 1e-9);
+  EXPECT_NEAR(settleWorld(w, thr, 0.01, 0.05), 0.05, 1e-9);
+  EXPECT_NEAR(w.particles().v[500].z(), 1.0, 1e-12);  // nothing hit it
 }
 
 TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {

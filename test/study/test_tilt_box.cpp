@@ -61,6 +61,13 @@ TEST(TiltBox, ReducedRigAngleRisesWithFriction) {
     EXPECT_GT(r->packing_fraction, 0.4);
     EXPECT_LT(r->packing_fraction, 0.7);
     EXPECT_TRUE(r->slid);
+    // The slip (10 mm within 0.5 s) comes at or after the total slide
+    // passed 10 mm, which comes after the 1 mm onset; what crept before
+    // the window is less than the total at the slip.
+    EXPECT_GT(r->slide_deg, 0.0);
+    EXPECT_LE(r->onset_deg, r->slide_deg);
+    EXPECT_LE(r->slide_deg, r->tilt_deg);
+    EXPECT_GE(r->creep_m, 0.0);
   }
   // Plywood frame: 4 walls 0.035 m x 0.1 m, 600 kg/m^3.
   EXPECT_NEAR(low.frame_mass_kg, 600 * 0.035 * 0.1 * (2 * (0.36 + 0.07) + 2 * 0.36), 1e-9);
@@ -93,6 +100,11 @@ TEST(TiltBox, RejectsBadInput) {
   EXPECT_THROW(runTiltBox(s), std::invalid_argument);
   s = reducedRig(0.5, 0.2);
   s.max_tilt_deg = 95.0;
+  EXPECT_THROW(runTiltBox(s), std::invalid_argument);
+  s = reducedRig(0.5, 0.2);
+  s.slip_window_s = 0.5 * s.h;  // shorter than a step
+  EXPECT_THROW(runTiltBox(s), std::invalid_argument);
+  s.slip_window_s = 1.0 / 0.0;
   EXPECT_THROW(runTiltBox(s), std::invalid_argument);
   s = reducedRig(0.5, 0.2);
   s.materials.names = {"rock"};

@@ -14,8 +14,8 @@ namespace berm_sim {
 /// What a report says, without a prefix or wall time, e.g.
 ///   "fill round 2, inserting: 12000 particles in the mould, 5000 to place"
 ///   "relaxing without the flanks 1.20 s (after 5.00 s of fill): 61031
-///    particles, KE 2.3e-05 J per particle without the fastest 0.5 %
-///    (settled below 3.5e-05)"
+///    particles, KE 2.30e-05 J per particle without the fastest 0.5 %
+///    (settled below 3.52e-05)"
 std::string describeFillProgress(const FillProgress& p);
 
 /// The short form for a status line: "fill round 2, settling 0.35 s",

@@ -39,7 +39,8 @@
 //      0.05 s, tried) fires at the first small slip of a few millimetres:
 //      on the CI rig 1-3 deg after the 1 mm onset, far below the sustained
 //      slide. 10 mm within 0.5 s (20 mm/s on average) is neither: creep
-//      there moves the frame 0.1-1 mm per 0.5 s.//
+//      there moves the frame 0.1-1 mm per 0.5 s.
+//
 // Materials: rock-rock from the materials config with mu_s and mu_r
 // overridden; the box surfaces use the config's "terrain" pair with rock
 // (rough: friction 1.0, rolling 0.5), so the failure runs through the rock.
@@ -97,7 +98,7 @@ struct TiltBoxResult {
   double tilt_deg = 0.0;         // angle at the slip (max_tilt_deg if !slid)
   double onset_deg = 0.0;        // angle at onset_threshold_m (0 if never)
   double slide_deg = 0.0;        // angle where the total slide passed slide_threshold_m (0 if never)
-  double creep_m = 0.0;          // the total slide a window before the slip: creep [m]
+  double creep_m = 0.0;          // the total slide a window before the slip: creep [m] (0 if !slid)
   std::size_t particles = 0;
   std::size_t particles_upper = 0;   // centre above the interface after the rest phase
   std::size_t unplaced = 0;
