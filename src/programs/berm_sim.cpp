@@ -61,7 +61,8 @@ const char* kUsage =
     "                 particles, ~10 min on 2 threads): relaxed batter 35-39 deg on both sides\n"
     "  tilt-box       tilt-box calibration (PSD x 0.1, ~90,000 particles, under two\n"
     "                 hours on 2 threads, ~45 min with --start-deg 30): with mu_s 0.5,\n"
-    "                 mu_r 0.2 the upper compartment slides off at 39-43 deg\n"
+    "                 mu_r 0.2 the upper compartment slides off (its total slide\n"
+    "                 passes 10 mm) at 39-43 deg\n"
     "  back-analysis  the full-scale test: the loaded truck reversing at 11.5 km/h into\n"
     "                 a 1.8 m trapezium (top 3.2 m, base 9.5 m, 30 m): wheel climb and\n"
     "                 displacement per side, beside the measured 0.70/0.57 m and\n"
@@ -92,6 +93,8 @@ const char* kUsage =
     "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"
     "  --tilt-rate D  tilt-box: tilt rate (default 2 deg/s)\n"
     "  --start-deg D  tilt-box: angle the rig is set to before tilting (default 0)\n"
+    "  --slip-window S  tilt-box: slid off at 10 mm within the last S seconds instead\n"
+    "                 of 10 mm in all (default 0: in all; S from --h to 10)\n"
     "  --iterations N berm-relax, tilt-box: PGS sweeps per step, at most (default 50)\n"
     "  --rig-inside M tilt-box: inside width of the compartments (default 0.72)\n"
     "  --rig-height M tilt-box: height of each compartment (default 0.2)\n"
@@ -119,7 +122,7 @@ struct Options {
   double height_m = 2.0, length_m = 30.0;
   bool length_set = false;
   double mu_s = 0.5, mu_r = 0.2;
-  double tilt_rate_deg_s = 2.0, start_deg = 0.0;
+  double tilt_rate_deg_s = 2.0, start_deg = 0.0, slip_window_s = 0.0;
   int iterations = 0;  // 0: the validation's default
   double rig_inside = 0.72, rig_height = 0.2;
   bool all = false, quick = false;
@@ -368,6 +371,9 @@ bool printTiltBox(const Options& o) {
   spec.tilt_rate_deg_s = o.tilt_rate_deg_s;
   spec.start_deg = o.start_deg;
   spec.h = o.hOr(2e-3);
+  spec.slip_window_s = o.slip_window_s;
+  if (spec.slip_window_s > 0.0 && spec.slip_window_s < spec.h)
+    usageError("--slip-window must be 0 or at least the time step --h");
   if (o.iterations > 0) spec.iterations = o.iterations;
   spec.inside = o.rig_inside;
   spec.compartment_height = o.rig_height;
@@ -392,9 +398,10 @@ bool printTiltBox(const Options& o) {
   std::fprintf(stderr, "berm_sim: tilt-box: mu_s %g, mu_r %g, PSD x %g, %g deg/s, h = %g s, %d thread(s)\n",
                spec.mu_s, spec.mu_r, spec.psd_scale, spec.tilt_rate_deg_s, spec.h, o.threads);
   const TiltBoxResult r = runTiltBox(spec);
-  char slide_deg[32] = "null", creep_m[32] = "null";  // null: the total slide never passed 10 mm; no slip
+  // null: the total slide never passed 10 mm; no slip, or no slip window
+  char slide_deg[32] = "null", creep_m[32] = "null";
   if (r.slide_deg > 0.0) std::snprintf(slide_deg, sizeof slide_deg, "%.2f", r.slide_deg);
-  if (r.slid) std::snprintf(creep_m, sizeof creep_m, "%.4f", r.creep_m);
+  if (r.slid && spec.slip_window_s > 0.0) std::snprintf(creep_m, sizeof creep_m, "%.4f", r.creep_m);
   const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
   const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
   out(
@@ -546,6 +553,9 @@ int validate(int argc, char** argv) {
       o.report_dir = value();
     } else if (a == "--quick") {
       o.quick = true;
+    } else if (a == "--slip-window") {
+      o.slip_window_s = parseNumber(a, value());
+      if (!(o.slip_window_s >= 0 && o.slip_window_s <= 10)) usageError("--slip-window must be in [0, 10] s");
     } else if (a == "--start-deg") {
       o.start_deg = parseNumber(a, value());
       if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");

@@ -69,8 +69,8 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
     throw std::invalid_argument("tilt box: slide thresholds must be > 0");
   if (!(spec.h > 0.0) || spec.iterations < 1 || spec.threads < 1)
     throw std::invalid_argument("tilt box: bad solver settings");
-  if (!(spec.slip_window_s >= spec.h && spec.slip_window_s <= 10.0))
-    throw std::invalid_argument("tilt box: the slip window must be at least one time step and at most 10 s");
+  if (!(spec.slip_window_s == 0.0 || (spec.slip_window_s >= spec.h && spec.slip_window_s <= 10.0)))
+    throw std::invalid_argument("tilt box: the slip window must be 0 (the total slide) or from one time step to 10 s");
   if (spec.psd.d.size() < 2 || !(spec.psd.density > 0.0)) throw std::invalid_argument("tilt box: bad PSD");
 
   TiltBoxResult res;
@@ -242,9 +242,12 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
   long long iterations = 0;
   double next_report = t0;
   bool onset = false, passed = false;
-  // The slides of the last `window` steps, the oldest at `head` (0 before
-  // the tilt's start).
-  const auto window = static_cast<std::size_t>(std::max(1.0, std::round(spec.slip_window_s / spec.h)));
+  // With a slip window: the slides of the last `window` steps, the oldest
+  // at `head` (0 before the tilt's start). Without (0): one slot, always 0,
+  // so the slip is the total slide passing the threshold.
+  const bool windowed = spec.slip_window_s > 0.0;
+  const auto window =
+      windowed ? static_cast<std::size_t>(std::max(1.0, std::round(spec.slip_window_s / spec.h))) : std::size_t{1};
   std::vector<double> recent(window, 0.0);
   std::size_t head = 0;
   while (true) {
@@ -252,9 +255,11 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
     iterations += world.stats().solve.iterations;
     const double angle = tiltAngleDeg(world.body(lo_id));
     const double slide = slideOf() - slide0;
-    const double before = recent[head];  // the slide one window ago
-    recent[head] = slide;
-    head = (head + 1) % window;
+    const double before = recent[head];  // the slide one window ago (0 without a window)
+    if (windowed) {
+      recent[head] = slide;
+      head = (head + 1) % window;
+    }
     res.max_lift_m = std::max(res.max_lift_m, liftOf());
     if (!onset && slide >= spec.onset_threshold_m) {
       onset = true;
@@ -267,7 +272,7 @@ TiltBoxResult runTiltBox(const TiltBoxSpec& spec) {
     if (slide - before >= spec.slide_threshold_m) {
       res.slid = true;
       res.tilt_deg = angle;
-      res.creep_m = before;
+      res.creep_m = windowed ? before : 0.0;
       break;
     }
     if (angle >= spec.max_tilt_deg) {

@@ -61,32 +61,48 @@ TEST(TiltBox, ReducedRigAngleRisesWithFriction) {
     EXPECT_GT(r->packing_fraction, 0.4);
     EXPECT_LT(r->packing_fraction, 0.7);
     EXPECT_TRUE(r->slid);
-    // The slip (10 mm within 0.5 s) comes at or after the total slide
-    // passed 10 mm, which comes after the 1 mm onset; what crept before
-    // the window is less than the total at the slip.
+    // By default the upper compartment slides off where its total slide
+    // passes 10 mm, after the 1 mm onset; creep is only defined with a
+    // slip window.
     EXPECT_GT(r->slide_deg, 0.0);
     EXPECT_LE(r->onset_deg, r->slide_deg);
-    EXPECT_LE(r->slide_deg, r->tilt_deg);
-    EXPECT_GE(r->creep_m, 0.0);
+    EXPECT_EQ(r->slide_deg, r->tilt_deg);
+    EXPECT_EQ(r->creep_m, 0.0);
   }
   // Plywood frame: 4 walls 0.035 m x 0.1 m, 600 kg/m^3.
   EXPECT_NEAR(low.frame_mass_kg, 600 * 0.035 * 0.1 * (2 * (0.36 + 0.07) + 2 * 0.36), 1e-9);
   // Spheres with mu_s = 0.1 and free rolling shear at a low angle. On this
   // small rig the angle scatters with the sample: 36.1 deg for seed 3 (this
-  // test) and 27.1 deg for seed 1 when written, 33.4 deg for seed 3 since
-  // the slip criterion (10 mm within 0.5 s; the total slide passed 10 mm at
-  // 32.4 deg, 6.7 mm of it creep), hence the loose bands.
+  // test) and 27.1 deg for seed 1 when written, 32.4 deg for seed 3 since
+  // the spin-friction row (33.4 deg by a slip of 10 mm within 0.5 s), hence
+  // the loose bands.
   EXPECT_LT(low.tilt_deg, 40.0);
   EXPECT_GT(low.tilt_deg, 10.0);
   // The calibrated pair holds the same-seed sample steeper: 43.9 deg (seed 3)
-  // and 39.6 deg (seed 1) when written, 43.1 deg (seed 3) since the slip
-  // criterion (total slide 10 mm at 42.9 deg); the 39-43 deg target is for
-  // the full rig.
+  // and 39.6 deg (seed 1) when written, 42.9 deg (seed 3) since the
+  // spin-friction row (43.1 deg by a slip of 10 mm within 0.5 s); the
+  // 39-43 deg target is for the full rig.
   EXPECT_GT(cal.tilt_deg, low.tilt_deg + 5.0);
   EXPECT_GT(cal.tilt_deg, 33.0);
   EXPECT_LT(cal.tilt_deg, 48.0);
   // The dense, rough sample dilates as it shears: the frame rises.
   EXPECT_GT(cal.max_lift_m, 1e-4);
+}
+
+TEST(TiltBox, ASlipWindowWaitsForASlip) {
+  // With a slip window the compartment slides off only when it has slid
+  // 10 mm within the window; the creep before it does not count. The CI rig
+  // at mu_s 0.1 crept 6.7 mm before a slip at 33.4 deg, 1 deg after its
+  // total slide passed 10 mm (32.4 deg).
+  TiltBoxSpec s = reducedRig(0.1, 0.0);
+  s.slip_window_s = 0.5;
+  const TiltBoxResult r = runTiltBox(s);
+  print("mu_s 0.1 mu_r 0, slip window 0.5 s", r);
+  ASSERT_TRUE(r.slid);
+  EXPECT_GT(r.slide_deg, 0.0);
+  EXPECT_GT(r.tilt_deg, r.slide_deg);
+  EXPECT_GT(r.creep_m, 0.0);
+  EXPECT_LT(r.tilt_deg, 40.0);
 }
 
 TEST(TiltBox, RejectsBadInput) {
@@ -102,9 +118,11 @@ TEST(TiltBox, RejectsBadInput) {
   s.max_tilt_deg = 95.0;
   EXPECT_THROW(runTiltBox(s), std::invalid_argument);
   s = reducedRig(0.5, 0.2);
-  s.slip_window_s = 0.5 * s.h;  // shorter than a step
+  s.slip_window_s = 0.5 * s.h;  // shorter than a step (0 is the total slide)
   EXPECT_THROW(runTiltBox(s), std::invalid_argument);
   s.slip_window_s = 1.0 / 0.0;
+  EXPECT_THROW(runTiltBox(s), std::invalid_argument);
+  s.slip_window_s = -0.5;
   EXPECT_THROW(runTiltBox(s), std::invalid_argument);
   s = reducedRig(0.5, 0.2);
   s.materials.names = {"rock"};

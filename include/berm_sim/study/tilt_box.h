@@ -22,24 +22,30 @@
 //      frame follows through the guide and the rock. Every step the frame's
 //      slide along the guide, relative to the lower compartment, is read.
 //      The tilt angle is the angle at which the upper compartment slides
-//      off: the first step at which it has slid slide_threshold_m (10 mm)
-//      within the last slip_window_s (0.5 s; counted from the tilt's start
-//      before that). onset_deg is the angle at which the total slide first
-//      exceeds onset_threshold_m, slide_deg where it first exceeds
-//      slide_threshold_m. The run stops at the slip or at max_tilt_deg.
+//      off: by default (slip_window_s 0) the first step at which its total
+//      slide since the tilt's start has passed slide_threshold_m (10 mm,
+//      1.4 % of the 0.72 m compartment); with a slip window, the first step
+//      at which it has slid slide_threshold_m within the last slip_window_s
+//      (counted from the tilt's start before that). onset_deg is the angle
+//      at which the total slide first exceeds onset_threshold_m, slide_deg
+//      where it first exceeds slide_threshold_m. The run stops at the slide
+//      off or at max_tilt_deg.
 //
-//      Why within a window: below the slip the sample creeps (PGS, capped
-//      at `iterations` sweeps a step, leaves the friction rows short of
-//      convergence, so the sample yields a little under a steady tangential
-//      load, and grains rearrange in small slips). Tilted from 0 deg at 2 deg/s the full rig's frame
-//      had crept 1.34 mm by 12 deg, 0.2 mm per degree and rising
-//      (2026-12-18), so the total slide (the former criterion: 10 mm in
-//      all) measures creep accumulated since the start, which depends on
-//      the start angle and the tilt rate. A speed alone (10 mm/s over
-//      0.05 s, tried) fires at the first small slip of a few millimetres:
-//      on the CI rig 1-3 deg after the 1 mm onset, far below the sustained
-//      slide. 10 mm within 0.5 s (20 mm/s on average) is neither: creep
-//      there moves the frame 0.1-1 mm per 0.5 s.
+//      Why the total slide: below the failure the sample creeps (PGS,
+//      capped at `iterations` sweeps a step, leaves the friction rows short
+//      of convergence, so the sample yields a little under a steady
+//      tangential load, and grains rearrange in small slips), and the full
+//      rig did not slip abruptly. Tilted from 0 deg at 2 deg/s
+//      (2026-12-18) the frame crept 0.95 mm by 10 deg, 5.7 mm by 30, 9.6 mm
+//      by 40, then sped up to about 2 mm per degree by 45 deg: a slip of
+//      10 mm within 0.5 s (1 deg) had not come by 45 deg. The sample
+//      yields gradually, so the angle is read at a displacement, as the
+//      peak of a shear test is read at a strain. What that costs: the
+//      creep before the failure counts, so the angle depends on the start
+//      angle and the tilt rate (full rig: 42.5 deg from 30 deg, 40-41 deg
+//      from 0 deg). A slide speed alone (10 mm/s over 0.05 s, tried) fires
+//      at the first small slips, 1-3 deg after the 1 mm onset on the CI
+//      rig. The windowed criterion stays for rigs that do slip.
 //
 // Materials: rock-rock from the materials config with mu_s and mu_r
 // overridden; the box surfaces use the config's "terrain" pair with rock
@@ -74,8 +80,8 @@ struct TiltBoxSpec {
   double tilt_rate_deg_s = 2.0;  // constant tilt rate [deg/s]
   double start_deg = 0.0;        // the rig is set to this angle before the rest phase
   double max_tilt_deg = 70.0;    // give up here
-  double slide_threshold_m = 0.01;   // slid off: this far within slip_window_s [m]
-  double slip_window_s = 0.5;        // [s]
+  double slide_threshold_m = 0.01;   // slid off: this far in all, or within slip_window_s [m]
+  double slip_window_s = 0.0;        // 0: the total slide; else from h to 10 [s]
   double onset_threshold_m = 0.001;  // onset_deg: the total slide passes this [m]
   double h = 2e-3;               // time step [s]
   int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
@@ -98,7 +104,7 @@ struct TiltBoxResult {
   double tilt_deg = 0.0;         // angle at the slip (max_tilt_deg if !slid)
   double onset_deg = 0.0;        // angle at onset_threshold_m (0 if never)
   double slide_deg = 0.0;        // angle where the total slide passed slide_threshold_m (0 if never)
-  double creep_m = 0.0;          // the total slide a window before the slip: creep [m] (0 if !slid)
+  double creep_m = 0.0;          // the total slide a window before the slip: creep [m] (0 if !slid or no window)
   std::size_t particles = 0;
   std::size_t particles_upper = 0;   // centre above the interface after the rest phase
   std::size_t unplaced = 0;
