@@ -372,8 +372,6 @@ bool printTiltBox(const Options& o) {
   spec.start_deg = o.start_deg;
   spec.h = o.hOr(2e-3);
   spec.slip_window_s = o.slip_window_s;
-  if (spec.slip_window_s > 0.0 && spec.slip_window_s < spec.h)
-    usageError("--slip-window must be 0 or at least the time step --h");
   if (o.iterations > 0) spec.iterations = o.iterations;
   spec.inside = o.rig_inside;
   spec.compartment_height = o.rig_height;
@@ -571,6 +569,9 @@ int validate(int argc, char** argv) {
                  "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis, all)");
     }
   }
+  // Checked before any validation runs, so a long `all` does not stop late.
+  if (o.slip_window_s > 0.0 && o.slip_window_s < o.hOr(2e-3))
+    usageError("--slip-window must be 0 or at least the tilt box's time step (--h, default 0.002 s)");
   if (o.all) return validateAll(o);
   if (o.names.empty()) o.names = {"truck-static", "coast-down", "suspension-drop", "straight-line"};
   bool pass = true;

@@ -80,8 +80,10 @@ Particles filterParticles(const Particles& p, const std::vector<bool>& keep) {
 double kePerParticle(const World& w, double exclude_fraction) {
   const Particles& p = w.particles();
   const std::size_t n = p.size();
+  if (!(exclude_fraction >= 0.0 && exclude_fraction <= 1.0))  // NaN too
+    throw std::invalid_argument("kePerParticle: the excluded fraction must be in [0, 1]");
   if (n == 0) return 0.0;
-  const auto k = static_cast<std::size_t>(std::floor(std::clamp(exclude_fraction, 0.0, 1.0) * static_cast<double>(n)));
+  const auto k = static_cast<std::size_t>(std::floor(exclude_fraction * static_cast<double>(n)));
   if (k == 0) return w.kineticEnergy() / static_cast<double>(n);
   if (k >= n) return 0.0;
   std::vector<double> ke(n, 0.0);

@@ -1,5 +1,5 @@
 #!/bin/bash
-# `berm_sim run` and `berm_sim sweep` refuse bad input (issue #5): each case
+# `berm_sim run`, `sweep` and `validate` refuse bad input (issue #5): each case
 # exits with status 2, names what is wrong, and writes no result.
 #   run_errors.sh BERM_SIM
 set -u
@@ -63,4 +63,9 @@ expect 2 "INDEX must be a whole number" -- sweep-task missing.tasks -1
 printf 'scenario: S2\nspeed_kmh: 500\n' > bad.yaml
 expect 2 "--speed-kmh must be in (0, 200]" -- run --file bad.yaml --out r
 rm -f bad.yaml
+# validate: a slip window shorter than the tilt box's step is refused before
+# anything runs (`all` would run hours of checks first otherwise).
+expect 2 "--slip-window must be 0 or at least the tilt box's time step" -- validate all --slip-window 0.001
+expect 2 "--slip-window must be 0 or at least the tilt box's time step" -- validate tilt-box --h 0.004 --slip-window 0.003
+expect 2 "--slip-window must be in \[0, 10\] s" -- validate tilt-box --slip-window 20
 exit $fail

@@ -134,6 +134,8 @@ TEST(MouldFill, KePerParticleLeavesOutTheFastest) {
   // Fewer than one particle to leave out: every particle counts.
   EXPECT_DOUBLE_EQ(kePerParticle(w, 0.0009), kePerParticle(w));
   EXPECT_DOUBLE_EQ(kePerParticle(World()), 0.0);
+  EXPECT_THROW(kePerParticle(w, -0.1), std::invalid_argument);
+  EXPECT_THROW(kePerParticle(w, std::nan("")), std::invalid_argument);
   // Ties at the cut: every particle at the same speed gives that energy.
   for (int i = 0; i < 1000; ++i) {
     w.particles().v[i] = Vec3(0.1, 0, 0);
@@ -145,7 +147,7 @@ TEST(MouldFill, KePerParticleLeavesOutTheFastest) {
 TEST(MouldFill, SettlingLeavesOutTheFastestWhenAsked) {
   // No gravity: 999 spheres at rest and one flying at 1 m/s. Counted in, the
   // flyer keeps the kinetic energy per particle at 0.5 m / 1000 for ever, so
-  // settling runs to max_s; without the fastest 0.5 % (4 particles) the rest
+  // settling runs to max_s; without the fastest 0.5 % (5 particles) the rest
   // is at 0 and settling stops at min_s.
   World::Settings st;
   st.gravity = Vec3::Zero();
@@ -183,7 +185,12 @@ TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {
   EXPECT_DOUBLE_EQ(b.final_ke_per_particle_j, kePerParticle(w));
   EXPECT_LE(b.final_ke_criterion_j, b.final_ke_per_particle_j);
   EXPECT_EQ(b.relax_settled, b.final_ke_criterion_j < b.ke_threshold_j_per_particle);
-  if (!b.relax_settled) EXPECT_NEAR(b.relax_s, r.spec.max_relax_s, 0.5 * r.settings.h);
+  // The relaxation stopped on that criterion: before max_relax_s exactly
+  // when it settled.
+  if (b.relax_settled)
+    EXPECT_LT(b.relax_s, r.spec.max_relax_s - 0.5 * r.settings.h);
+  else
+    EXPECT_NEAR(b.relax_s, r.spec.max_relax_s, 0.5 * r.settings.h);
   std::size_t ravelling = 0;
   for (std::size_t i = 0; i < w.particles().size(); ++i) ravelling += w.particles().v[i].norm() > kRavelSpeed;
   EXPECT_EQ(b.ravelling, ravelling);
