@@ -59,8 +59,8 @@ const char* kUsage =
     "  berm-relax     generates a berm in its 40 deg mould, removes the mould and\n"
     "                 relaxes it (default Tri H = 2 m, 30 m, full PSD: ~60,000\n"
     "                 particles, ~10 min on 2 threads): relaxed batter 35-39 deg on both sides\n"
-    "  tilt-box       tilt-box calibration (PSD x 0.1, ~90,000 particles, under two\n"
-    "                 hours on 2 threads, ~45 min with --start-deg 30): with mu_s 0.5,\n"
+    "  tilt-box       tilt-box calibration (PSD x 0.1, ~90,000 particles, ~70 min\n"
+    "                 on 2 threads, ~45 min with --start-deg 30): with mu_s 0.5,\n"
     "                 mu_r 0.2 the upper compartment slides off (its total slide\n"
     "                 passes 10 mm) at 39-43 deg\n"
     "  back-analysis  the full-scale test: the loaded truck reversing at 11.5 km/h into\n"
@@ -307,14 +307,14 @@ bool printBermRelax(const Options& o) {
       "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
       "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
       "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
-      "\"relax_s\": %.2f, \"relax_settled\": %s, \"relax_exclude_fraction\": %g, \"ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
+      "\"relax_s\": %.2f, \"relax_settled\": %s, \"relax_exclude_fraction\": %g, \"ke_threshold_j\": %.3g, \"relax_ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
       "\"final_ke_per_particle_j\": %.3g, \"ravelling\": %zu, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, "
       "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [35, 39], \"pass\": %s}\n",
       spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
       spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
       b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
       b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", spec.relax_exclude_fraction,
-      b.ke_threshold_j_per_particle,
+      b.ke_threshold_j_per_particle, b.relax_ke_threshold_j,
       b.final_ke_criterion_j, b.final_ke_per_particle_j, b.ravelling, b.final_max_speed_m_s, settings.h, o.threads,
       b.wall_s,
       pass ? "true" : "false");

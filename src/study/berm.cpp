@@ -214,7 +214,8 @@ BermParams bermParams(const BermSpec& spec, const World::Settings& settings) {
               {"h_s", fmt(settings.h)},
               {"iterations", std::to_string(settings.iterations)},
               {"max_relax_s", fmt(spec.max_relax_s)},
-              {"relax_exclude_fraction", fmt(spec.relax_exclude_fraction)}};
+              {"relax_exclude_fraction", fmt(spec.relax_exclude_fraction)},
+              {"relax_ke_factor", fmt(spec.relax_ke_factor)}};
   return bp;
 }
 
@@ -234,6 +235,8 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
     throw std::invalid_argument("generateBerm: packing_guess must be in (0, 1)");
   if (!(spec.relax_exclude_fraction >= 0.0 && spec.relax_exclude_fraction <= 0.05))
     throw std::invalid_argument("generateBerm: relax_exclude_fraction must be in [0, 0.05]");
+  if (!(spec.relax_ke_factor > 0.0 && spec.relax_ke_factor <= 1.0))
+    throw std::invalid_argument("generateBerm: relax_ke_factor must be in (0, 1]");
 
   BermReport rep;
   World::Settings settings = world.settings();
@@ -251,6 +254,8 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
                         ? spec.ke_threshold_j_per_particle
                         : defaultKeThreshold(diam, spec.psd.density, settings.gravity.z());
   rep.ke_threshold_j_per_particle = thr;
+  const double relax_thr = spec.relax_ke_factor * thr;
+  rep.relax_ke_threshold_j = relax_thr;
 
   // --- fill the mould, trim above the crest, settle ---
   MouldSpec ms;
@@ -287,14 +292,14 @@ BermReport generateBerm(const BermSpec& spec, World& world, const BermMaterials&
   FillProgress fp;
   fp.pending = rep.unplaced;
   fp.fill_s = rep.fill_s;
-  fp.ke_threshold_j = thr;
-  rep.relax_s = settleWorld(world, thr, spec.min_relax_s, spec.max_relax_s,
+  fp.ke_threshold_j = relax_thr;
+  rep.relax_s = settleWorld(world, relax_thr, spec.min_relax_s, spec.max_relax_s,
                             settleProgress(spec.progress, world, "relax", fp, spec.relax_exclude_fraction),
                             spec.relax_exclude_fraction);
   rep.relax_steps = world.stepCount() - s0;
   rep.final_ke_per_particle_j = kePerParticle(world);
   rep.final_ke_criterion_j = kePerParticle(world, spec.relax_exclude_fraction);
-  rep.relax_settled = rep.final_ke_criterion_j < thr;
+  rep.relax_settled = rep.final_ke_criterion_j < relax_thr;
 
   const Particles& p = world.particles();
   rep.particles = p.size();

@@ -79,6 +79,11 @@ Reduced reducedBerm() {
   r.spec.threads = 2;
   r.spec.max_fill_s = 1.2;
   r.spec.max_relax_s = 1.0;
+  // A berm a few particles high slumps within a fraction of a second: the
+  // fill's threshold (relax_ke_factor 1) lets it settle within max_relax_s
+  // (0.52 s), so the settled branch of the relaxation is the one tested;
+  // with the default 0.01 it ran to the 1 s limit.
+  r.spec.relax_ke_factor = 1.0;
   if (const char* s = std::getenv("BERM_SIM_BERM_FILL")) r.spec.max_fill_s = std::strtod(s, nullptr);
   if (const char* s = std::getenv("BERM_SIM_BERM_RELAX")) r.spec.max_relax_s = std::strtod(s, nullptr);
   // NDEM step limit (model.md section 1): h < eps_tol d_min / v_n with
@@ -107,7 +112,7 @@ void print(const BermReport& b) {
       b.crest_height_m, b.base_width_m, b.batter_deg_left, b.fit_points_left, b.batter_deg_right,
       b.fit_points_right, b.fill_s, (unsigned long long)b.fill_steps, b.relax_s,
       (unsigned long long)b.relax_steps, b.relax_settled ? "settled" : "at max_relax_s", b.final_ke_per_particle_j,
-      b.final_ke_criterion_j, b.ke_threshold_j_per_particle, b.final_max_speed_m_s, b.ravelling, b.wall_s,
+      b.final_ke_criterion_j, b.relax_ke_threshold_j, b.final_max_speed_m_s, b.ravelling, b.wall_s,
       b.wall_s / (b.fill_s + b.relax_s));
 }
 
@@ -184,7 +189,8 @@ TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {
   EXPECT_DOUBLE_EQ(b.final_ke_criterion_j, kePerParticle(w, r.spec.relax_exclude_fraction));
   EXPECT_DOUBLE_EQ(b.final_ke_per_particle_j, kePerParticle(w));
   EXPECT_LE(b.final_ke_criterion_j, b.final_ke_per_particle_j);
-  EXPECT_EQ(b.relax_settled, b.final_ke_criterion_j < b.ke_threshold_j_per_particle);
+  EXPECT_DOUBLE_EQ(b.relax_ke_threshold_j, r.spec.relax_ke_factor * b.ke_threshold_j_per_particle);
+  EXPECT_EQ(b.relax_settled, b.final_ke_criterion_j < b.relax_ke_threshold_j);
   // The relaxation stopped on that criterion: before max_relax_s exactly
   // when it settled.
   if (b.relax_settled)
@@ -288,7 +294,7 @@ TEST(Berm, SameSeedSameState) {
   EXPECT_EQ(seen.back().pending, rb.unplaced);
   EXPECT_DOUBLE_EQ(seen.back().ke_per_particle_j, rb.final_ke_criterion_j);
   EXPECT_DOUBLE_EQ(seen.back().exclude_fraction, r.spec.relax_exclude_fraction);
-  EXPECT_DOUBLE_EQ(seen.back().ke_threshold_j, rb.ke_threshold_j_per_particle);
+  EXPECT_DOUBLE_EQ(seen.back().ke_threshold_j, rb.relax_ke_threshold_j);
   std::printf("berm hash %016llx, again %016llx (%zu particles)\n", (unsigned long long)a.stateHash(),
               (unsigned long long)b.stateHash(), ra.particles);
 }
@@ -307,6 +313,11 @@ TEST(Berm, RejectsBadInput) {
   s.relax_exclude_fraction = 0.1;  // more than a ravelling surface layer
   EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
   s.relax_exclude_fraction = -0.01;
+  EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
+  s = r.spec;
+  s.relax_ke_factor = 0.0;  // would never settle
+  EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
+  s.relax_ke_factor = 2.0;  // looser than the fill's settling
   EXPECT_THROW(generateBerm(s, w, m), std::invalid_argument);
   w.particles().add(Vec3(0, 0, 1), 0.1, 2600.0, m.rock);
   EXPECT_THROW(generateBerm(r.spec, w, m), std::invalid_argument);

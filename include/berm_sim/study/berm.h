@@ -25,8 +25,8 @@
 //      result is a berm SEGMENT whose ends are smooth walls, as in the mould)
 //      and a copy of the particles; the flanks are gone.
 //   4. Relax until the kinetic energy per particle, without the fastest
-//      relax_exclude_fraction of the particles, is below the threshold
-//      (after at least min_relax_s) or max_relax_s. Why the exclusion: after
+//      relax_exclude_fraction of the particles, is below relax_ke_factor
+//      times the threshold (after at least min_relax_s) or max_relax_s. Why the exclusion: after
 //      the mould's removal a few surface particles keep rolling down the
 //      flanks for seconds (ravelling) while the bulk is at rest. In the
 //      Tri H = 2 m, 30 m berm (61,031 particles) 3 s after the removal the
@@ -103,6 +103,14 @@ struct BermSpec {
   double final_settle_s = 0.1; // settling after trimming above the crest, at least [s]
   double min_relax_s = 0.3;    // relaxation without the flanks, at least [s]
   double max_relax_s = 3.0;    // and at most [s]
+  /// The relaxation's threshold: this times the settled threshold above
+  /// (0.01: rms speed ~0.4 mm/s). Must be in (0, 1]. Why lower than the
+  /// fill's: after the mould's removal the flanks slump from the mould's
+  /// 40 deg, and the slump decelerates slowly. With the settled threshold
+  /// the Tri H = 2 m, 30 m berm stopped relaxing at 0.97 s, the bulk still
+  /// at ~4 mm/s rms, at 39.10 / 39.22 deg; relaxed for 3 s it gave 38.64 /
+  /// 38.54 deg (2026-12-17/20).
+  double relax_ke_factor = 0.01;
   /// The relaxation's criterion leaves out this fraction of the particles,
   /// those of highest kinetic energy (ravelling, step 4 above); 0 counts
   /// all. Must be in [0, 0.05]: a slide of the flank involves far more.
@@ -133,11 +141,12 @@ struct BermReport {
   double fill_s = 0.0;   // simulated time in the mould [s]
   double relax_s = 0.0;  // simulated time after the mould's removal [s]
   std::uint64_t fill_steps = 0, relax_steps = 0;
-  double ke_threshold_j_per_particle = 0.0;  // as used
+  double ke_threshold_j_per_particle = 0.0;  // as used (the fill's settling)
+  double relax_ke_threshold_j = 0.0;         // the relaxation's: relax_ke_factor x the above
   double final_ke_per_particle_j = 0.0;  // every particle counted
   /// Without the fastest relax_exclude_fraction (the relaxation's criterion).
   double final_ke_criterion_j = 0.0;
-  /// The criterion fell below the threshold (false: stopped at max_relax_s).
+  /// The criterion fell below relax_ke_threshold_j (false: stopped at max_relax_s).
   bool relax_settled = false;
   double final_max_speed_m_s = 0.0;   // fastest particle at the end
   std::size_t ravelling = 0;          // particles faster than kRavelSpeed at the end
