@@ -197,6 +197,20 @@ TEST(Berm, ReducedTriangleGeneratesRelaxesAndSaves) {
     EXPECT_LT(b.relax_s, r.spec.max_relax_s - 0.5 * r.settings.h);
   else
     EXPECT_NEAR(b.relax_s, r.spec.max_relax_s, 0.5 * r.settings.h);
+  // ...and on relax_ke_factor's threshold, not the fill's: at the default
+  // factor (0.01) the same fill relaxes on past the 0.52 s at which factor 1
+  // settles (to the 1 s limit when written, criterion 2.1e-8 J against
+  // 9.5e-9 J).
+  {
+    Reduced r2 = r;
+    r2.spec.relax_ke_factor = BermSpec().relax_ke_factor;
+    World w2(r2.settings);
+    const BermReport b2 = runReduced(r2, w2);
+    ASSERT_TRUE(b.relax_settled);
+    EXPECT_GT(b2.relax_s, b.relax_s + 0.1);
+    EXPECT_LT(b2.relax_ke_threshold_j, 0.02 * b2.ke_threshold_j_per_particle);
+    EXPECT_EQ(b2.relax_settled, b2.final_ke_criterion_j < b2.relax_ke_threshold_j);
+  }
   std::size_t ravelling = 0;
   for (std::size_t i = 0; i < w.particles().size(); ++i) ravelling += w.particles().v[i].norm() > kRavelSpeed;
   EXPECT_EQ(b.ravelling, ravelling);
