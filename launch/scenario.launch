@@ -1,12 +1,14 @@
 <launch>
   <!-- One scenario run in berm_sim_node (README.md "ROS node").
-       roslaunch berm_sim scenario.launch scenario:=S2 berm:=tri height:=2 speed_kmh:=30 -->
+       roslaunch berm_sim scenario.launch scenario:=S2 berm:=tri height:=2 speed_kmh:=30
+       roslaunch's arg listing (the ros-args option) puts an arg whose default is empty (berm_file, bag) under
+       "Required Arguments" (roslaunch's arg_dump treats "" as no default); both are optional. -->
   <arg name="scenario" default="S2" doc="S1 (reversing), S2 (head-on), S3 (shallow angle), S4 (skidding)"/>
   <arg name="berm" default="tri" doc="berm geometry: tri, tra1 or tra2 (Table 8)"/>
   <arg name="height" default="2" doc="berm height H [m]"/>
   <arg name="top_width" default="-1" doc="top width B [m]; negative: the geometry's (0, 1, 2 m)"/>
   <arg name="length" default="0" doc="berm length [m]; 0: 30 m for S1/S2, 60 m for S3/S4"/>
-  <arg name="berm_file" default="" doc="a saved berm file to load instead of generating one"/>
+  <arg name="berm_file" default="" doc="optional, empty by default: a saved berm file to load instead of generating one"/>
   <arg name="speed_kmh" default="30" doc="approach speed [km/h], at most 200"/>
   <arg name="angle_deg" default="-1" doc="approach angle beta [deg]; negative: 90 for S1/S2, 30 for S3, 0 for S4"/>
   <arg name="resolution" default="coarse" doc="coarse (PSD x 2, quick) or full (the study's PSD)"/>
@@ -20,7 +22,7 @@
   <arg name="particles_rate" default="5" doc="rate of ~particles [Hz of sim time], published only while subscribed"/>
   <arg name="record" default="false" doc="record a bag in the node (LZ4)"/>
   <arg name="out_dir" default="$(optenv PWD /tmp)/runs" doc="output folder (bags); default runs/ in the folder roslaunch was started from"/>
-  <arg name="bag" default="" doc="the bag file; empty: OUT_DIR/SCENARIO_BERM_HH_VKMH.bag"/>
+  <arg name="bag" default="" doc="optional, empty by default: the bag file; empty: OUT_DIR/SCENARIO_BERM_HH_VKMH.bag"/>
   <arg name="record_particle_decimation" default="10" doc="record every N-th particle cloud"/>
   <arg name="render" default="false" doc="render frames (OUT_DIR/SCENARIO_N_frames/) and publish ~camera/image"/>
   <arg name="camera" default="oblique" doc="render camera: side, oblique, top, behind, follow"/>

@@ -334,6 +334,41 @@ Layout readLayout(const std::string& file, std::ifstream& in, std::uint64_t size
 
 }  // namespace
 
+std::string bermParamsDifferences(const BermParams& found, const BermParams& expected) {
+  std::vector<std::string> out;
+  const auto cmp = [&out](const std::string& key, const std::string& a, const std::string& b) {
+    if (a != b) out.push_back(key + ": " + a + " in the file, " + b + " expected");
+  };
+  const auto cmpd = [&cmp](const std::string& key, double a, double b) {
+    if (!(a == b)) cmp(key, formatDouble(a), formatDouble(b));
+  };
+  cmp("geometry", found.geometry, expected.geometry);
+  cmpd("height_m", found.height_m, expected.height_m);
+  cmpd("top_width_m", found.top_width_m, expected.top_width_m);
+  cmpd("batter_deg", found.batter_deg, expected.batter_deg);
+  cmpd("length_m", found.length_m, expected.length_m);
+  cmp("psd_name", found.psd_name, expected.psd_name);
+  cmpd("psd_scale", found.psd_scale, expected.psd_scale);
+  cmp("seed", std::to_string(found.seed), std::to_string(expected.seed));
+  cmpd("density", found.density, expected.density);
+  // Notes by key: the expected ones in their order, then those only the file has.
+  const auto find = [](const BermParams& p, const std::string& key) -> const std::string* {
+    for (const auto& kv : p.notes)
+      if (kv.first == key) return &kv.second;
+    return nullptr;
+  };
+  const std::string absent = "(absent)";
+  for (const auto& kv : expected.notes) {
+    const std::string* f = find(found, kv.first);
+    cmp("note." + kv.first, f ? *f : absent, kv.second);
+  }
+  for (const auto& kv : found.notes)
+    if (!find(expected, kv.first)) cmp("note." + kv.first, kv.second, absent);
+  std::string joined;
+  for (const std::string& d : out) joined += (joined.empty() ? "" : "; ") + d;
+  return joined;
+}
+
 bool BermParams::operator==(const BermParams& o) const {
   return geometry == o.geometry && height_m == o.height_m && top_width_m == o.top_width_m &&
          batter_deg == o.batter_deg && length_m == o.length_m && psd_name == o.psd_name &&

@@ -142,20 +142,27 @@ void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right)
 
 namespace {
 
-/// The spec's berm generated in its mould and relaxed (berm.h), at the spec's
-/// PSD and seed; `params` gets what a berm file records.
-Particles generateScenarioBermParticles(const ScenarioSpec& spec, const MaterialsConfig& mc, BermParams& params) {
-  BermSpec bs;
+/// The generation spec and solver settings of the spec's berm.
+void scenarioBermSpec(const ScenarioSpec& spec, BermSpec& bs, World::Settings& gs) {
+  bs = BermSpec();
   bs.geometry = spec.berm;
   bs.psd = spec.psd;
   bs.psd_scale = spec.psd_scale;
   bs.seed = spec.seed;
   bs.threads = spec.threads;
   bs.progress = spec.berm_progress;
-  World::Settings gs;
+  gs = World::Settings();
   gs.h = std::min(5e-3, 5e-3 * spec.psd_scale);
   gs.iterations = 50;
   gs.tolerance = 1e-4;
+}
+
+/// The spec's berm generated in its mould and relaxed (berm.h), at the spec's
+/// PSD and seed; `params` gets what a berm file records.
+Particles generateScenarioBermParticles(const ScenarioSpec& spec, const MaterialsConfig& mc, BermParams& params) {
+  BermSpec bs;
+  World::Settings gs;
+  scenarioBermSpec(spec, bs, gs);
   World gen(gs);
   const BermMaterials gm = setupBermMaterials(gen.materials(), mc);
   generateBerm(bs, gen, gm);
@@ -185,6 +192,23 @@ ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& b
   const Psd base = loadPsd(packageFile("config/psd/waste_rock.yaml", "default PSD"));
   s.psd = s.psd_scale == 1.0 ? base : scaled(base, s.psd_scale);
   return s;
+}
+
+BermParams scenarioBermParams(const ScenarioSpec& spec) {
+  BermSpec bs;
+  World::Settings gs;
+  scenarioBermSpec(spec, bs, gs);
+  return bermParams(bs, gs);
+}
+
+void checkScenarioBerm(const ScenarioSpec& spec, const std::string& file) {
+  const BermStateInfo info = readBermStateHeader(file);
+  const std::string diff = bermParamsDifferences(info.params, scenarioBermParams(spec));
+  if (!diff.empty())
+    throw AssetError(file, "header",
+                     "was generated with other parameters than this build generates the berm with (" + diff +
+                         "); its runs would not be comparable with new ones: sweep into a new folder, or delete "
+                         "the berm file and the runs made on it");
 }
 
 std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file) {

@@ -285,13 +285,25 @@ std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows) {
   return o.str();
 }
 
-std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend,
-                          const std::function<void(const FillProgress&)>& progress) {
+namespace {
+/// The spec makeSweepBerm generates configuration c's berm from.
+ScenarioSpec sweepBermSpec(const SweepSpec& spec, const SweepConfig& c) {
   ScenarioSpec s = sweepRunSpec(spec, c, 10.0);
   s.berm_file.clear();
+  return s;
+}
+}  // namespace
+
+std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend,
+                          const std::function<void(const FillProgress&)>& progress) {
+  ScenarioSpec s = sweepBermSpec(spec, c);
   s.berm_progress = progress;
   makeDirectories(spec.out_dir + "/berms");
   return backend.make_berm(s, spec.out_dir + "/" + sweepBermFile(spec, c));
+}
+
+void checkSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend) {
+  backend.check_berm(sweepBermSpec(spec, c), spec.out_dir + "/" + sweepBermFile(spec, c));
 }
 
 SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, double speed_kmh,
@@ -304,6 +316,7 @@ SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, dou
   try {
     if (!fileExists(s.berm_file))
       throw AssetError(s.berm_file, "", "the berm file does not exist (its berm was not generated, or its generation failed)");
+    checkSweepBerm(spec, c, backend);
     const ScenarioResult res = backend.run(s);
     writeScenarioOutputs(dir, res);
     // The summary as result.json holds it (to its printed digits), as a
@@ -357,6 +370,7 @@ class SweepRunner {
         b.file = bf;
         b.example = c;
         b.state = fileExists(spec.out_dir + "/" + bf) ? Berm::Ready : Berm::Missing;
+        if (b.state == Berm::Ready) checkSweepBerm(spec, configs_[c], backend);
         berms_.push_back(b);
       }
       config_berm_.push_back(berm_index_[bf]);

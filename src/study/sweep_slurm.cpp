@@ -364,7 +364,8 @@ std::string slurmBatchScript(const SlurmOptions& o, const std::string& job_name,
   return s.str();
 }
 
-SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& options, const CommandRunner& run) {
+SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& options, const CommandRunner& run,
+                                 const SweepBackend& backend) {
   SweepSpec spec = spec_in;
   validateSlurmOptions(options);
   spec.out_dir = absolute(spec.out_dir);
@@ -407,7 +408,11 @@ SlurmSubmission submitSlurmSweep(const SweepSpec& spec_in, const SlurmOptions& o
       }
     }
     const std::string berm = sweepBermFile(spec, c);
-    if (!any || berms_listed.count(berm) || fileExists(spec.out_dir + "/" + berm)) continue;
+    if (!any || berms_listed.count(berm)) continue;
+    if (fileExists(spec.out_dir + "/" + berm)) {
+      checkSweepBerm(spec, c, backend);
+      continue;
+    }
     berms_listed.insert(berm);
     if (berm_job_in_flight.count(berm)) {
       after_jobs.insert(berm_job_in_flight[berm]);

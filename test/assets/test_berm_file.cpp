@@ -372,3 +372,23 @@ TEST(BermFile, FailedSaveLeavesPreviousFileUntouched) {
   EXPECT_EQ(loadBermState(f).particles.size(), 5u);
   EXPECT_FALSE(anyTemporary(dir.path()));
 }
+
+TEST(BermFile, ParamsDifferencesNameEachDifferingField) {
+  const BermParams a = randomState(0, 1).params;
+  EXPECT_EQ(bermParamsDifferences(a, a), "");
+  BermParams b = a;
+  b.height_m = 2.0;
+  b.seed = 7;
+  b.notes[1].second = "3";                      // relax_time_s changed
+  b.notes.erase(b.notes.begin());               // solver only in a
+  b.notes.push_back({"relax_ke_factor", "0.01"});  // only in b
+  EXPECT_NE(a, b);
+  EXPECT_EQ(bermParamsDifferences(a, b),
+            "height_m: 1.5 in the file, 2 expected; seed: 18364758544493064720 in the file, 7 expected; "
+            "note.relax_time_s: 2.5 in the file, 3 expected; note.relax_ke_factor: (absent) in the file, 0.01 "
+            "expected; note.solver: pgs in the file, (absent) expected");
+  // Doubles one ulp apart are told apart, in the shortest form that reads back.
+  BermParams c = a;
+  c.top_width_m = 0.1;
+  EXPECT_EQ(bermParamsDifferences(a, c), "top_width_m: 0.10000000000000002 in the file, 0.1 expected");
+}

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/sweep.h"
@@ -89,6 +90,11 @@ struct FakeBackend {
       }
       writeFileAtomically(file, "fake berm " + s.berm.type + "\n");
       return std::size_t(1234);
+    };
+    // A marker of another geometry stands for a berm made another way.
+    b.check_berm = [](const ScenarioSpec& s, const std::string& file) {
+      if (readTextFile(file) != "fake berm " + s.berm.type)
+        throw AssetError(file, "header", "was generated with other parameters (fake)");
     };
     b.run = [this](const ScenarioSpec& s) {
       if (!fileExists(s.berm_file)) throw std::logic_error("run started before its berm existed: " + s.berm_file);

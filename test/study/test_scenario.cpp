@@ -4,11 +4,13 @@
 // the centreline (C1); the fast one must pass it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <unistd.h>
 
+#include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/psd.h"
@@ -53,6 +55,10 @@ TEST(Scenario, ReversingTruckStopsSlowAndPassesFast) {
   print(a);
   const ScenarioResult b = runScenario(s1(30.0, file));
   print(b);
+  // The generated file records what scenarioBermParams says, so a sweep that
+  // finds it accepts it (checkScenarioBerm).
+  EXPECT_EQ(readBermStateHeader(file).params, scenarioBermParams(s1(5.0, "")));
+  EXPECT_NO_THROW(checkScenarioBerm(s1(5.0, ""), file));
   std::remove(file.c_str());
 
   EXPECT_EQ(a.particles, b.particles);
@@ -125,6 +131,40 @@ TEST(Scenario, RejectsBadSpecs) {
   EXPECT_THROW(runScenario(s), std::invalid_argument);
   s = s1(10.0, "/nonexistent/berm.berm");
   EXPECT_ANY_THROW(runScenario(s));
+}
+
+TEST(Scenario, ABermFileMadeWithOtherGenerationParametersIsRefused) {
+  const std::string file = "/tmp/test_scenario_params_" + std::to_string(::getpid()) + ".berm";
+  const ScenarioSpec spec = s1(5.0, "");
+  BermState st;
+  st.params = scenarioBermParams(spec);
+  st.particles.add(Vec3(0, 0, 0.1), 0.1, 2600.0, 0);
+  saveBermState(file, st);
+  EXPECT_NO_THROW(checkScenarioBerm(spec, file));
+  // A berm of an earlier version, relaxed on the fill's threshold: no
+  // relax_ke_factor note.
+  BermState old = st;
+  old.params.notes.erase(std::remove_if(old.params.notes.begin(), old.params.notes.end(),
+                                        [](const auto& kv) { return kv.first == "relax_ke_factor"; }),
+                         old.params.notes.end());
+  ASSERT_EQ(old.params.notes.size() + 1, st.params.notes.size());
+  saveBermState(file, old);
+  try {
+    checkScenarioBerm(spec, file);
+    ADD_FAILURE() << "accepted a berm without relax_ke_factor";
+  } catch (const AssetError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(file), std::string::npos) << m;
+    EXPECT_NE(m.find("note.relax_ke_factor: (absent) in the file, 0.01 expected"), std::string::npos) << m;
+  }
+  // Another seed is another berm.
+  BermState seeded = st;
+  seeded.params.seed += 1;
+  saveBermState(file, seeded);
+  EXPECT_THROW(checkScenarioBerm(spec, file), AssetError);
+  std::remove(file.c_str());
+  // Not a berm file at all.
+  EXPECT_THROW(checkScenarioBerm(spec, "/nonexistent/berm.berm"), AssetError);
 }
 
 }  // namespace

@@ -191,6 +191,39 @@ TEST(Sweep, AFailedRunIsRecordedAndTheOthersGoOn) {
   std::system(("rm -rf '" + out + "'").c_str());
 }
 
+TEST(Sweep, ABermMadeAnotherWayStopsTheResumedSweepBeforeItRuns) {
+  const std::string out = tempDir();
+  SweepSpec s = smallSweep(out);
+  s.scenarios = {"S2"};
+  s.berms = {"tri"};
+  s.heights = {2.0};
+  s.all_speeds = true;
+  s.speeds = {10, 20};
+  FakeBackend fake;
+  ASSERT_EQ(runSweep(s, fake.backend()).runs.size(), 2u);
+  // An update changed how berms are made (the fake's check refuses another
+  // marker); a new speed is asked for in the same folder.
+  writeFileAtomically(out + "/berms/tri_H2_L30.berm", "fake berm Tra1\n");
+  s.speeds = {10, 20, 30};
+  FakeBackend again;
+  try {
+    runSweep(s, again.backend());
+    ADD_FAILURE() << "the sweep ran on a berm made another way";
+  } catch (const AssetError& e) {
+    EXPECT_NE(std::string(e.what()).find("tri_H2_L30.berm"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(again.runs.load(), 0);
+  EXPECT_EQ(again.berms.load(), 0);
+  EXPECT_FALSE(fileExists(out + "/runs/S2_tri_H2_30kmh/result.json"));
+  EXPECT_FALSE(fileExists(out + "/runs/S2_tri_H2_30kmh/error.txt"));
+  // A run started on its own (a Slurm array task) records the refusal.
+  const SweepRunOutcome one = executeSweepRun(s, sweepConfigs(s)[0], 30, again.backend());
+  EXPECT_FALSE(one.ok);
+  EXPECT_NE(one.error.find("other parameters"), std::string::npos) << one.error;
+  EXPECT_EQ(again.runs.load(), 0);
+  std::system(("rm -rf '" + out + "'").c_str());
+}
+
 TEST(Sweep, ResumesAfterTheProcessIsKilled) {
   const std::string out = tempDir();
   SweepSpec s = smallSweep(out);

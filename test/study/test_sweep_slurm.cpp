@@ -233,7 +233,7 @@ TEST(SweepSlurm, SubmitCollectAndResubmitOnlyWhatIsMissing) {
   EXPECT_NE(slurp(dir + "/results.csv").find("S2_tri_H2_40kmh"), std::string::npos);
 
   // Resubmitting submits that run alone, without a berm task or a dependency.
-  const SlurmSubmission b = submitSlurmSweep(spec, slurmOptions(), slurm.runner());
+  const SlurmSubmission b = submitSlurmSweep(spec, slurmOptions(), slurm.runner(), fake.backend());
   EXPECT_EQ(b.number, 2);
   EXPECT_EQ(b.finished, 4u);
   ASSERT_EQ(b.run_tasks.size(), 1u);
@@ -256,7 +256,14 @@ TEST(SweepSlurm, SubmitCollectAndResubmitOnlyWhatIsMissing) {
   EXPECT_EQ(c.critical[0].cv.kind, CriticalVelocity::Kind::Interpolated);
   EXPECT_EQ(l.critical[0].cv.kmh, c.critical[0].cv.kmh);
 
-  EXPECT_EQ(submitSlurmSweep(spec, slurmOptions(), slurm.runner()).number, 0);  // nothing left
+  EXPECT_EQ(submitSlurmSweep(spec, slurmOptions(), slurm.runner(), fake.backend()).number, 0);  // nothing left
+
+  // A berm made another way (an update changed how berms are made) stops a
+  // submission that would run on it, before anything is submitted.
+  writeFileAtomically(dir + "/berms/tri_H2_L30.berm", "fake berm Tra1\n");
+  std::system(("rm -rf '" + dir + "/runs/S2_tri_H2_30kmh'").c_str());
+  EXPECT_THROW(submitSlurmSweep(spec, slurmOptions(), slurm.runner(), fake.backend()), AssetError);
+  EXPECT_EQ(slurm.arrays.size(), 3u);
 }
 
 TEST(SweepSlurm, WhenSqueueFailsNothingIsCalledFailedOrSubmitted) {
@@ -290,12 +297,12 @@ TEST(SweepSlurm, AFailedRunIsReportedAndRetriedOnlyWhenAsked) {
   EXPECT_NE(c.failures[0].message.find("fake blow-up"), std::string::npos) << c.failures[0].message;
   EXPECT_FALSE(fileExists(dir + "/runs/S2_tri_H2_20kmh/result.json"));
 
-  const SlurmSubmission again = submitSlurmSweep(spec, slurmOptions(), slurm.runner());
+  const SlurmSubmission again = submitSlurmSweep(spec, slurmOptions(), slurm.runner(), fake.backend());
   EXPECT_EQ(again.number, 0);
   ASSERT_EQ(again.failed_before.size(), 1u);
   EXPECT_NE(again.failed_before[0].find("S2_tri_H2_20kmh: "), std::string::npos);
   spec.retry_failed = true;
-  const SlurmSubmission retry = submitSlurmSweep(spec, slurmOptions(), slurm.runner());
+  const SlurmSubmission retry = submitSlurmSweep(spec, slurmOptions(), slurm.runner(), fake.backend());
   ASSERT_EQ(retry.run_tasks.size(), 1u);
   EXPECT_EQ(retry.run_tasks[0].speed_kmh, 20.0);
   fake.fail_speed = -1;

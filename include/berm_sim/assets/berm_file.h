@@ -76,6 +76,12 @@ struct BermState {
   Particles particles;
 };
 
+/// The fields in which `found` (a file's) differs from `expected`, as
+/// "key: <found> in the file, <expected> expected" joined by "; " (notes as
+/// "note.<key>", a missing one as "(absent)"); empty when they are equal, in
+/// which case found == expected (a note's order aside).
+std::string bermParamsDifferences(const BermParams& found, const BermParams& expected);
+
 /// What readBermStateHeader returns: everything but the particle arrays.
 struct BermStateInfo {
   BermParams params;

@@ -147,6 +147,18 @@ ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& b
 /// particle count. Throws like runScenario.
 std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file);
 
+/// The parameters generateScenarioBerm records in the berm file of `spec`
+/// (geometry, PSD, seed and the generation's notes: h, iterations,
+/// relaxation criterion), without generating anything.
+BermParams scenarioBermParams(const ScenarioSpec& spec);
+
+/// Throws an AssetError naming `file` and each differing parameter when the
+/// berm file's header (readBermStateHeader) differs from what
+/// generateScenarioBerm would write for `spec` now: e.g. a berm a sweep made
+/// with an earlier version's relaxation criterion. Throws like
+/// readBermStateHeader for a file that is not a berm file.
+void checkScenarioBerm(const ScenarioSpec& spec, const std::string& file);
+
 class World;
 class Truck;
 

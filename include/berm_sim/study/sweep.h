@@ -131,10 +131,12 @@ std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& 
 std::string resultsCsv(const std::vector<SweepRunSummary>& runs);
 std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows);
 
-/// What the sweep does: generate a berm file, run one scenario. Tests put
-/// cheap stand-ins here.
+/// What the sweep does: generate a berm file, check that a berm file already
+/// in the folder is the one make_berm would make now (throws if not), run one
+/// scenario. Tests put cheap stand-ins here.
 struct SweepBackend {
   std::function<std::size_t(const ScenarioSpec&, const std::string& file)> make_berm = generateScenarioBerm;
+  std::function<void(const ScenarioSpec&, const std::string& file)> check_berm = checkScenarioBerm;
   std::function<ScenarioResult(const ScenarioSpec&)> run = runScenario;
 };
 
@@ -144,6 +146,12 @@ struct SweepBackend {
 /// relaxation).
 std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend,
                           const std::function<void(const FillProgress&)>& progress = {});
+
+/// Checks the berm file of configuration `c` that is already in the folder
+/// with backend.check_berm (against the spec makeSweepBerm would generate it
+/// from): a sweep resumed after an update that changed how berms are made
+/// stops with the differences instead of mixing berms.
+void checkSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend);
 
 /// What executeSweepRun did.
 struct SweepRunOutcome {

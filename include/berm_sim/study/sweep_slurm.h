@@ -85,9 +85,11 @@ struct SlurmSubmission {
 /// and batch scripts and submits them with sbatch (the run array after the
 /// berm array). Throws std::invalid_argument for a bad spec or options,
 /// AssetError for a folder of another sweep, std::runtime_error when squeue
-/// or sbatch fails (with what it printed).
+/// or sbatch fails (with what it printed). A berm file already in the folder
+/// is checked with checkSweepBerm (sweep.h) and `backend`'s check_berm.
 SlurmSubmission submitSlurmSweep(const SweepSpec& spec, const SlurmOptions& options,
-                                 const CommandRunner& run = runExternalCommand);
+                                 const CommandRunner& run = runExternalCommand,
+                                 const SweepBackend& backend = SweepBackend());
 
 /// The text of a batch script: a job array over a task list, one task each.
 std::string slurmBatchScript(const SlurmOptions& options, const std::string& job_name, const std::string& task_file,
