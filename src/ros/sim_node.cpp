@@ -171,6 +171,7 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
            spec.speed_kmh);
   recorder_.reset();
   run_ = std::make_unique<ScenarioRun>(spec);
+  drive_torque_ = 0.0;  // a new run starts as the scenario's: neutral, no brake
   spec_ = spec;
   if (p_.render) {
     const RunRenderOptions ro = renderOptions(p_);
@@ -280,7 +281,12 @@ void SimNode::publishAll(bool force) {
 
 bool SimNode::stepOnce() {
   if (ended_) return false;
-  run_->truck().applyDriveTorque(run_->world(), drive_torque_);
+  // A drive torque needs the gear: the scenarios run in neutral (model.md
+  // section 4), so ~truck_cmd engages it while the drive torque is not 0.
+  Truck& truck = run_->truck();
+  const bool geared = drive_torque_ != 0.0;
+  if (truck.hasGearBox() && truck.gearEngaged() != geared) truck.setGearEngaged(run_->world(), geared);
+  truck.applyDriveTorque(run_->world(), drive_torque_);
   const bool more = run_->step();
   trackers_.update(*run_);
   if (recorder_ && more) recorder_->frame(*run_);

@@ -367,9 +367,13 @@ void Truck::setSpeed(World& world, double speed) const {
     world.body(wh.hub).w = (speed / wh.radius) * axle;
     world.body(wh.tyre).w = (speed / wh.radius) * axle;
   }
+  matchShaftSpeeds(world);
+}
+
+void Truck::matchShaftSpeeds(World& world) const {
   // Shaft speeds consistent with the wheels: solve each engaged coupling for
   // the one shaft whose speed is still unknown (differential, then gear box,
-  // then torque converter); disengaged couplings leave their shaft at rest.
+  // then torque converter); disengaged couplings leave their shaft as it is.
   std::vector<int> known(bodies_.size());
   for (std::size_t i = 0; i < bodies_.size(); ++i) known[i] = !shaft_links_[i];
   auto linkOf = [&](std::uint32_t body) {
@@ -459,6 +463,25 @@ void Truck::setBrakeTorque(World& w, double total) {
     j.motor.max_force = total / 6.0;
   }
   brake_torque_ = total;
+}
+
+bool Truck::hasGearBox() const {
+  for (const auto& jn : joint_names_)
+    if (jn.first == "gear_box") return true;
+  return false;
+}
+
+void Truck::setGearEngaged(World& w, bool engaged) {
+  for (const auto& jn : joint_names_) {
+    if (jn.first != "gear_box") continue;
+    w.joint(jn.second).max_torque = engaged ? kInfinity : 0.0;
+    gear_engaged_ = engaged;
+    // The engine is brought to the speed the gear asks for, as a driver does
+    // before engaging: no clutch-dump impulse on the rear wheels.
+    if (engaged) matchShaftSpeeds(w);
+    return;
+  }
+  throw std::logic_error("Truck::setGearEngaged: the truck has no gear_box coupling");
 }
 
 Pose Truck::linkPose(const World& w, std::size_t i) const {

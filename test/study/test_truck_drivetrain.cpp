@@ -59,6 +59,66 @@ TEST(TruckDrivetrain, DriveTorqueAcceleratesThroughGearAndDifferential) {
   EXPECT_NEAR(a / a_expected, 1.0, 0.02);
 }
 
+// The node engages the gear when a drive torque is commanded (~truck_cmd):
+// a truck settled in neutral, geared at run time, accelerates as one built
+// with the gear engaged; back in neutral the torque no longer moves it.
+TEST(TruckDrivetrain, EngagingTheGearAtRunTimeLetsTheDriveTorqueAccelerate) {
+  TruckOptions to;
+  to.gear_engaged = 0;
+  TruckScene sc = settledTruck(to);
+  ASSERT_TRUE(sc.truck.hasGearBox());
+  EXPECT_FALSE(sc.truck.gearEngaged());
+  sc.truck.setGearEngaged(*sc.world, true);
+  EXPECT_TRUE(sc.truck.gearEngaged());
+  const double T = 20e3, G = 2.0, k = 19.5, js = 10.0;
+  const double m_eff = sc.truck.totalMass() + wheelMass(sc) + js * (k * k + 2 * G * G * k * k) / (kR * kR);
+  const double a_expected = T * G * k / kR / m_eff;
+  const double h = sc.world->settings().h;
+  const double v0 = sc.truck.forwardSpeed(*sc.world);
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    sc.truck.applyDriveTorque(*sc.world, T);
+    sc.world->step();
+  }
+  const double v1 = sc.truck.forwardSpeed(*sc.world);
+  const double a = (v1 - v0) / (n * h);
+  sc.truck.setGearEngaged(*sc.world, false);
+  for (int i = 0; i < 1000; ++i) {
+    sc.truck.applyDriveTorque(*sc.world, T);
+    sc.world->step();
+  }
+  const double a_neutral = (sc.truck.forwardSpeed(*sc.world) - v1) / (1000 * h);
+  std::printf("geared at run time: acceleration %.4f m/s^2, expected %.4f (ratio %.4f); back in neutral %.4f m/s^2\n",
+              a, a_expected, a / a_expected, a_neutral);
+  EXPECT_NEAR(a / a_expected, 1.0, 0.02);
+  EXPECT_FALSE(sc.truck.gearEngaged());
+  // Coasting: only the pitch settling after the acceleration and the rolling
+  // resistance change the chassis speed (|a| < 0.05 against 0.59 m/s^2).
+  EXPECT_LT(std::abs(a_neutral), 0.05);
+}
+
+// Engaging at 30 km/h: the engine is brought to the gear's speed first, so
+// the rear wheels keep their spin (a clutch dump with the engine at rest
+// would take about 15 % of it in one step).
+TEST(TruckDrivetrain, EngagingTheGearAtSpeedLeavesTheWheelsSpinning) {
+  TruckOptions to;
+  to.gear_engaged = 0;
+  to.speed = 30.0 / 3.6;
+  TruckScene sc = settledTruck(to);
+  const Body& tyre = sc.world->body(sc.truck.body("tyre_rear_left_outer"));
+  const Body& engine = sc.world->body(sc.truck.body("engine_shaft"));
+  const auto spin = [](const Body& b) { return b.w.norm(); };
+  const double w0 = spin(tyre);
+  EXPECT_LT(spin(engine), 1e-6);  // neutral: the engine at rest
+  sc.truck.setGearEngaged(*sc.world, true);
+  // Engine speed = gear ratio x final drive x wheel speed (torque converter 1:1).
+  EXPECT_NEAR(spin(engine) / (2.0 * 19.5 * w0), 1.0, 0.01);
+  for (int i = 0; i < 10; ++i) sc.world->step();
+  std::printf("engaged at %.1f m/s: rear tyre %.4f -> %.4f rad/s, engine %.1f rad/s\n",
+              sc.truck.forwardSpeed(*sc.world), w0, spin(tyre), spin(engine));
+  EXPECT_NEAR(spin(tyre) / w0, 1.0, 0.01);
+}
+
 // Neutral: the same drive torque only spins the engine and the main shaft;
 // the truck moves exactly as it does without it (it is still settling after
 // 1 s, so the comparison is with a twin run without torque).

@@ -115,8 +115,20 @@ class Truck {
   /// step on: each wheel hinge's motor holds zero speed up to a sixth of it.
   void setBrakeTorque(World& w, double total);
   bool gearEngaged() const { return gear_engaged_; }
+  /// True if the truck has a gear box coupling (config couplings.gear_box).
+  bool hasGearBox() const;
+  /// Engages the gear box (true: a rigid gear, as couplings.gear_box's ratio)
+  /// or puts it in neutral (false) from the next step on. Engaging first sets
+  /// the main and engine shafts to the speeds the engaged couplings impose on
+  /// the wheels' (a driver matching the engine speed): no impulse on the
+  /// wheels. Throws std::logic_error without a gear box.
+  void setGearEngaged(World& w, bool engaged);
 
  private:
+  /// Sets each shaft that an engaged coupling ties to known speeds (the
+  /// wheels, then shaft by shaft) to the speed the coupling imposes.
+  void matchShaftSpeeds(World& w) const;
+
   std::vector<std::string> links_;
   std::vector<std::uint32_t> bodies_;
   std::vector<std::pair<std::string, std::uint32_t>> joint_names_;
