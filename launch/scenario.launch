@@ -29,11 +29,14 @@
   <arg name="render_fps" default="10" doc="rendered frames per simulated second"/>
   <arg name="rviz" default="false" doc="start rviz with config/berm_sim.rviz"/>
   <arg name="headless" default="true" doc="no GUI at all (overrides rviz)"/>
+  <arg name="params" default="$(find berm_sim)/config/berm_sim_node.yaml"
+       doc="node parameters without a launch arg (solver step h, iterations, seed, render size, record_topics)"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find berm_sim)/urdf/cat797f.urdf"/>
 
   <node name="berm_sim_node" pkg="berm_sim" type="berm_sim_node" output="screen" required="$(arg exit_when_done)">
+    <rosparam command="load" file="$(arg params)"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="berm" value="$(arg berm)"/>
     <param name="height" value="$(arg height)" type="double"/>

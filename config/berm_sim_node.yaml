@@ -1,0 +1,10 @@
+# berm_sim_node parameters without a launch arg (README.md "ROS node"),
+# loaded by launch/scenario.launch into the node's private namespace (its
+# `params` arg picks another file). The launch args set the rest; a key given
+# both here and as a launch arg takes the launch arg's value.
+h: 0.001              # solver time step [s] (the coarse S2 default of berm_sim run)
+iterations: 100       # most PGS sweeps per step
+seed: 1               # berm sampling seed
+render_width: 960     # rendered frame size [px] (render:=true)
+render_height: 540
+# record_topics: [/tf, /berm_sim_node/wheel_states]   # recorded topics; absent: all
