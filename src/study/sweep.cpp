@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -207,8 +208,12 @@ std::string sweepRunDir(const SweepConfig& c, double speed_kmh) {
 }
 
 ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double speed_kmh) {
-  ScenarioSpec s = studyScenarioSpec(c.scenario, c.berm, c.height_m, speed_kmh, spec.resolution,
-                                     bermLength(spec, c.scenario));
+  // Height and length as sweep.json and the Slurm task lists write them
+  // (%g): a berm made by a local sweep and one made by a Slurm task are then
+  // the same berm, and each passes the other's checkSweepBerm.
+  const auto asWritten = [](double v) { return std::strtod(fmt(v).c_str(), nullptr); };
+  ScenarioSpec s = studyScenarioSpec(c.scenario, c.berm, asWritten(c.height_m), speed_kmh, spec.resolution,
+                                     asWritten(bermLength(spec, c.scenario)));
   s.angle_deg = c.angle_deg;
   s.seed = spec.seed;
   s.max_time_s = spec.max_time_s;
@@ -362,6 +367,7 @@ class SweepRunner {
  public:
   SweepRunner(const SweepSpec& spec, const SweepBackend& backend) : spec_(spec), backend_(backend) {
     configs_ = sweepConfigs(spec);
+    std::vector<std::string> retried;  // error.txt of failed runs to run again
     for (std::size_t c = 0; c < configs_.size(); ++c) {
       const std::string bf = sweepBermFile(spec, configs_[c]);
       if (!berm_index_.count(bf)) {
@@ -370,7 +376,6 @@ class SweepRunner {
         b.file = bf;
         b.example = c;
         b.state = fileExists(spec.out_dir + "/" + bf) ? Berm::Ready : Berm::Missing;
-        if (b.state == Berm::Ready) checkSweepBerm(spec, configs_[c], backend);
         berms_.push_back(b);
       }
       config_berm_.push_back(berm_index_[bf]);
@@ -388,7 +393,7 @@ class SweepRunner {
           ++status_.done;
         } else if (fileExists(base + "/error.txt")) {
           if (spec.retry_failed) {
-            std::remove((base + "/error.txt").c_str());
+            retried.push_back(base + "/error.txt");  // removed once the berms are checked
           } else {
             r.state = Run::Failed;
             r.error = readTextFile(base + "/error.txt");
@@ -403,6 +408,21 @@ class SweepRunner {
       status_.total += rs.size();
     }
     applyCuts();
+    // A berm already in the folder that a run still needs must be the one
+    // this build would make (checkSweepBerm); checked before anything in the
+    // folder changes. Finished configurations do not need theirs.
+    std::vector<bool> checked(berms_.size(), false);
+    for (std::size_t c = 0; c < configs_.size(); ++c) {
+      const std::size_t b = config_berm_[c];
+      if (berms_[b].state != Berm::Ready || checked[b]) continue;
+      for (const Run& r : runs_[c]) {
+        if (r.state != Run::Pending) continue;
+        checkSweepBerm(spec, configs_[berms_[b].example], backend);
+        checked[b] = true;
+        break;
+      }
+    }
+    for (const std::string& f : retried) std::remove(f.c_str());
   }
 
   SweepOutcome run(const std::function<void(const SweepStatus&)>& progress, double interval_s) {

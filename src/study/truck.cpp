@@ -402,7 +402,9 @@ void Truck::matchShaftSpeeds(World& world) const {
         Body& b = world.body(term.body);
         const Vec3 shaft = b.pose.rot * b.shaft_axis.normalized();
         const double along = term.coefficient * (b.pose.rot * term.axis).dot(shaft);
-        if (std::abs(along) > 0.0) b.w = (-sum / along) * shaft;
+        // Only the spin about the shaft changes: the chassis's pitch and yaw
+        // that the shaft carries stay (all zero in setSpeed).
+        if (std::abs(along) > 0.0) b.w += (-sum / along - b.w.dot(shaft)) * shaft;
       }
       known[unknown] = 1;
       progress = true;

@@ -1,6 +1,6 @@
 // rostest of berm_sim_node (issue #6, tests 1-5), run by test/ros/node.test:
 // topics and their rates, ~pause/~step/~reset with tf lookups after a reset,
-// bad requests, ~run_scenario against the command line, and the bag after
+// ~truck_cmd, bad requests, ~run_scenario against the command line, and the bag after
 // the node was stopped with SIGINT. The tests run in this order and share
 // the node.
 #include <gtest/gtest.h>
@@ -26,6 +26,7 @@
 
 #include "berm_sim/RunScenario.h"
 #include "berm_sim/Step.h"
+#include "berm_sim/TruckCmd.h"
 #include "berm_sim/WheelStates.h"
 #include "berm_sim/ros/ros_convert.h"
 
@@ -50,11 +51,14 @@ void onTf(const tf2_msgs::TFMessage::ConstPtr& m) {
   for (const auto& t : m->transforms) g_tf_children.insert(t.child_frame_id);
 }
 
+int g_resets = 0;  // ~reset calls that succeeded: the bag the node records into
+
 bool trigger(const std::string& name, std::string* message = nullptr) {
   std_srvs::Trigger t;
   if (!ros::service::waitForService(kNode + "/" + name, ros::Duration(120))) return false;
   if (!ros::service::call(kNode + "/" + name, t)) return false;
   if (message) *message = t.response.message;
+  if (name == "reset" && t.response.success) ++g_resets;
   return t.response.success;
 }
 
@@ -149,6 +153,55 @@ TEST(BermSimNode, PauseStepReset) {
   }
 }
 
+/// After a ~reset: steps the paused node `n` steps and returns the mean
+/// wheel-centre speed of the ~wheel_states published at the last one.
+double meanWheelSpeedAfter(int n) {
+  berm_sim::Step st;
+  st.request.steps = n;
+  EXPECT_TRUE(ros::service::call(kNode + "/step", st));
+  EXPECT_TRUE(st.response.success) << st.response.message;
+  const double t = n * 1e-3;
+  EXPECT_TRUE(spinUntil([&] { return !g_wheels.empty() && std::abs(g_wheels.back().run_time - t) < 1e-9; }, 10));
+  double v = 0.0;
+  for (const auto& w : g_wheels.back().wheels)
+    v += std::sqrt(w.velocity.x * w.velocity.x + w.velocity.y * w.velocity.y + w.velocity.z * w.velocity.z);
+  return v / g_wheels.back().wheels.size();
+}
+
+// ~truck_cmd: a drive torque (the node engages the gear) speeds the truck
+// up, a brake torque slows it down, and ~reset starts without a command:
+// the same run as the one never commanded, to the bit.
+TEST(BermSimNode, TruckCmdDrivesBrakesAndAResetClearsIt) {
+  ros::NodeHandle nh;
+  ros::Publisher cmd = nh.advertise<berm_sim::TruckCmd>(kNode + "/truck_cmd", 1, true);
+  ASSERT_TRUE(spinUntil([&] { return cmd.getNumSubscribers() > 0; }, 10));
+  const auto command = [&](double drive, double brake) {
+    berm_sim::TruckCmd c;
+    c.drive_torque = drive;
+    c.brake_torque = brake;
+    cmd.publish(c);
+    spinUntil([] { return false; }, 0.5);  // the node takes it while paused
+  };
+  const int n = 200;
+  ASSERT_TRUE(trigger("reset"));
+  const double idle = meanWheelSpeedAfter(n);
+  ASSERT_TRUE(trigger("reset"));
+  command(20e3, 0.0);
+  const double driven = meanWheelSpeedAfter(n);
+  ASSERT_TRUE(trigger("reset"));
+  command(0.0, 3e6);
+  const double braked = meanWheelSpeedAfter(n);
+  ASSERT_TRUE(trigger("reset"));
+  const double again = meanWheelSpeedAfter(n);
+  std::printf("truck_cmd after %d steps: idle %.4f, drive 20 kN m %.4f, brake 3 MN m %.4f, after reset %.4f m/s\n", n,
+              idle, driven, braked, again);
+  // 20 kN m through gear 2 and final drive 19.5: 0.59 m/s^2 once engaged
+  // (0.12 m/s in 0.2 s); the brake bites as the tyres wind up.
+  EXPECT_GT(driven - idle, 0.05);
+  EXPECT_LT(braked - idle, -0.05);
+  EXPECT_EQ(again, idle);  // the command did not outlive the reset
+}
+
 // 5. Bad requests get a clear error and the node keeps running.
 TEST(BermSimNode, RefusesBadRequests) {
   berm_sim::RunScenario rs;
@@ -226,8 +279,10 @@ TEST(BermSimNode, BagIsWholeAfterSigint) {
   while (::kill(pid, 0) == 0 && ros::WallTime::now() < end) ros::WallDuration(0.05).sleep();
   ASSERT_NE(::kill(pid, 0), 0) << "the node did not exit on SIGINT";
 
-  // The first bag was closed at ~reset; the second one by the SIGINT.
-  for (const std::string& file : {bag, berm_sim::resetBagName(bag, 1)}) {
+  // The first bag was closed at the first ~reset; the last one, which the
+  // ~run_scenario run went into, by the SIGINT.
+  ASSERT_GE(g_resets, 1);
+  for (const std::string& file : {bag, berm_sim::resetBagName(bag, g_resets)}) {
     SCOPED_TRACE(file);
     rosbag::Bag b;
     ASSERT_NO_THROW(b.open(file, rosbag::bagmode::Read));

@@ -200,24 +200,41 @@ TEST(Sweep, ABermMadeAnotherWayStopsTheResumedSweepBeforeItRuns) {
   s.all_speeds = true;
   s.speeds = {10, 20};
   FakeBackend fake;
-  ASSERT_EQ(runSweep(s, fake.backend()).runs.size(), 2u);
+  fake.fail_speed = 20;
+  const SweepOutcome first = runSweep(s, fake.backend());
+  ASSERT_EQ(first.runs.size(), 1u);
+  ASSERT_EQ(first.failures.size(), 1u);
+  const std::string failed = out + "/runs/S2_tri_H2_20kmh/error.txt";
+  ASSERT_TRUE(fileExists(failed));
   // An update changed how berms are made (the fake's check refuses another
-  // marker); a new speed is asked for in the same folder.
+  // marker).
   writeFileAtomically(out + "/berms/tri_H2_L30.berm", "fake berm Tra1\n");
-  s.speeds = {10, 20, 30};
+  // Nothing left to run on it: the same sweep again is not refused.
   FakeBackend again;
-  try {
-    runSweep(s, again.backend());
-    ADD_FAILURE() << "the sweep ran on a berm made another way";
-  } catch (const AssetError& e) {
-    EXPECT_NE(std::string(e.what()).find("tri_H2_L30.berm"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(runSweep(s, again.backend()).failures.size(), 1u);
+  EXPECT_EQ(again.runs.load(), 0);
+  // A retry or a new speed would run on it: refused before anything changes.
+  const auto refused = [&](const SweepSpec& spec) {
+    try {
+      runSweep(spec, again.backend());
+      ADD_FAILURE() << "the sweep ran on a berm made another way";
+    } catch (const AssetError& e) {
+      EXPECT_NE(std::string(e.what()).find("tri_H2_L30.berm"), std::string::npos) << e.what();
+    }
+  };
+  SweepSpec retry = s;
+  retry.retry_failed = true;
+  refused(retry);
+  EXPECT_TRUE(fileExists(failed));  // the failure record is kept
+  SweepSpec more = s;
+  more.speeds = {10, 20, 30};
+  refused(more);
   EXPECT_EQ(again.runs.load(), 0);
   EXPECT_EQ(again.berms.load(), 0);
   EXPECT_FALSE(fileExists(out + "/runs/S2_tri_H2_30kmh/result.json"));
   EXPECT_FALSE(fileExists(out + "/runs/S2_tri_H2_30kmh/error.txt"));
   // A run started on its own (a Slurm array task) records the refusal.
-  const SweepRunOutcome one = executeSweepRun(s, sweepConfigs(s)[0], 30, again.backend());
+  const SweepRunOutcome one = executeSweepRun(more, sweepConfigs(more)[0], 30, again.backend());
   EXPECT_FALSE(one.ok);
   EXPECT_NE(one.error.find("other parameters"), std::string::npos) << one.error;
   EXPECT_EQ(again.runs.load(), 0);
