@@ -285,7 +285,7 @@ bool SimNode::stepOnce() {
   // section 4), so ~truck_cmd engages it while the drive torque is not 0.
   Truck& truck = run_->truck();
   const bool geared = drive_torque_ != 0.0;
-  if (truck.hasGearBox() && truck.gearEngaged() != geared) truck.setGearEngaged(run_->world(), geared);
+  if (truck.gearEngaged() != geared && truck.hasGearBox()) truck.setGearEngaged(run_->world(), geared);
   truck.applyDriveTorque(run_->world(), drive_torque_);
   const bool more = run_->step();
   trackers_.update(*run_);

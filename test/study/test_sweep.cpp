@@ -142,12 +142,18 @@ TEST(Sweep, CriticalVelocitiesFromASyntheticCurveAndSkipsAbovePassing) {
   std::system(("rm -rf '" + out + "'").c_str());
 }
 
-TEST(Sweep, TheStatusShowsWhereABermGenerationIs) {
-  const std::string out = tempDir();
+/// smallSweep with one configuration: S2 on the Tri H = 2 m berm.
+SweepSpec oneConfigSweep(const std::string& out) {
   SweepSpec s = smallSweep(out);
   s.scenarios = {"S2"};
   s.berms = {"tri"};
   s.heights = {2.0};
+  return s;
+}
+
+TEST(Sweep, TheStatusShowsWhereABermGenerationIs) {
+  const std::string out = tempDir();
+  SweepSpec s = oneConfigSweep(out);
   s.jobs = 1;
   FakeBackend fake;
   fake.berm_delay_ms = 600;  // many status lines at 0.02 s apart
@@ -165,10 +171,7 @@ TEST(Sweep, TheStatusShowsWhereABermGenerationIs) {
 
 TEST(Sweep, AFailedRunIsRecordedAndTheOthersGoOn) {
   const std::string out = tempDir();
-  SweepSpec s = smallSweep(out);
-  s.scenarios = {"S2"};
-  s.berms = {"tri"};
-  s.heights = {2.0};
+  SweepSpec s = oneConfigSweep(out);
   s.all_speeds = true;
   FakeBackend fake;
   fake.fail_speed = 25;
@@ -193,10 +196,7 @@ TEST(Sweep, AFailedRunIsRecordedAndTheOthersGoOn) {
 
 TEST(Sweep, ABermMadeAnotherWayStopsTheResumedSweepBeforeItRuns) {
   const std::string out = tempDir();
-  SweepSpec s = smallSweep(out);
-  s.scenarios = {"S2"};
-  s.berms = {"tri"};
-  s.heights = {2.0};
+  SweepSpec s = oneConfigSweep(out);
   s.all_speeds = true;
   s.speeds = {10, 20};
   FakeBackend fake;

@@ -38,14 +38,19 @@ TruckScene settledTruck(const TruckOptions& to) {
 // (config/truck.yaml): wheel force F = T G k / R, acceleration F / m_eff with
 // m_eff = m + sum J_wheel / R^2 + the shafts' inertia reflected to the wheels
 // (rear shaft k^2 J, main and engine shafts (G k)^2 J, over R^2).
+/// The closed-form acceleration of the comment above for drive torque T.
+double driveAcceleration(const TruckScene& sc, double T) {
+  const double G = 2.0, k = 19.5, js = 10.0;
+  const double m_eff = sc.truck.totalMass() + wheelMass(sc) + js * (k * k + 2 * G * G * k * k) / (kR * kR);
+  return T * G * k / kR / m_eff;
+}
+
 TEST(TruckDrivetrain, DriveTorqueAcceleratesThroughGearAndDifferential) {
   TruckOptions to;
   to.gear_engaged = 1;
   to.drive_torque = 20e3;
   TruckScene sc = settledTruck(to);
-  const double G = 2.0, k = 19.5, js = 10.0;
-  const double m_eff = sc.truck.totalMass() + wheelMass(sc) + js * (k * k + 2 * G * G * k * k) / (kR * kR);
-  const double a_expected = to.drive_torque * G * k / kR / m_eff;
+  const double a_expected = driveAcceleration(sc, to.drive_torque);
   const double v0 = sc.truck.forwardSpeed(*sc.world);
   const int n = 2000;
   for (int i = 0; i < n; ++i) {
@@ -70,9 +75,8 @@ TEST(TruckDrivetrain, EngagingTheGearAtRunTimeLetsTheDriveTorqueAccelerate) {
   EXPECT_FALSE(sc.truck.gearEngaged());
   sc.truck.setGearEngaged(*sc.world, true);
   EXPECT_TRUE(sc.truck.gearEngaged());
-  const double T = 20e3, G = 2.0, k = 19.5, js = 10.0;
-  const double m_eff = sc.truck.totalMass() + wheelMass(sc) + js * (k * k + 2 * G * G * k * k) / (kR * kR);
-  const double a_expected = T * G * k / kR / m_eff;
+  const double T = 20e3;
+  const double a_expected = driveAcceleration(sc, T);
   const double h = sc.world->settings().h;
   const double v0 = sc.truck.forwardSpeed(*sc.world);
   const int n = 2000;
