@@ -219,7 +219,9 @@ void printStatus(const SweepStatus& st) {
     for (std::size_t i = 0; i < st.running.size(); ++i) line += (i ? "; " : " ") + st.running[i];
   }
   line += " | elapsed " + duration(st.elapsed_s);
-  if (st.eta_s >= 0.0) line += ", ETA ~" + duration(st.eta_s);
+  if (st.eta_s >= 0.0)
+    line += st.eta_lower_bound ? ", ETA > " + duration(st.eta_s) + " (a run is past the mean run time)"
+                               : ", ETA ~" + duration(st.eta_s);
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 

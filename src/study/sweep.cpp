@@ -307,6 +307,18 @@ std::size_t makeSweepBerm(const SweepSpec& spec, const SweepConfig& c, const Swe
   return backend.make_berm(s, spec.out_dir + "/" + sweepBermFile(spec, c));
 }
 
+double sweepEtaSeconds(double mean_run_s, std::size_t pending, const std::vector<double>& running_elapsed_s,
+                       std::size_t jobs, bool* lower_bound) {
+  double left = mean_run_s * static_cast<double>(pending);
+  bool past = false;
+  for (double e : running_elapsed_s) {
+    if (e >= mean_run_s) past = true;
+    left += std::max(mean_run_s - e, 0.0);
+  }
+  if (lower_bound) *lower_bound = past;
+  return left / static_cast<double>(std::max<std::size_t>(jobs, 1));
+}
+
 void checkSweepBerm(const SweepSpec& spec, const SweepConfig& c, const SweepBackend& backend) {
   backend.check_berm(sweepBermSpec(spec, c), spec.out_dir + "/" + sweepBermFile(spec, c));
 }
@@ -486,6 +498,7 @@ class SweepRunner {
     std::string dir, error;
     SweepRunSummary summary;
     double sim_t = 0.0;
+    std::chrono::steady_clock::time_point started;
   };
   struct Task {
     Run* run = nullptr;
@@ -538,6 +551,7 @@ class SweepRunner {
       const Task t = pick();
       if (t.run) {
         t.run->state = Run::Running;
+        t.run->started = std::chrono::steady_clock::now();
         lk.unlock();
         doRun(*t.run);
         lk.lock();
@@ -650,9 +664,11 @@ class SweepRunner {
 
   SweepStatus statusLocked() const {
     SweepStatus st = status_;
-    st.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const auto now = std::chrono::steady_clock::now();
+    st.elapsed_s = std::chrono::duration<double>(now - t0_).count();
     st.running.clear();
-    std::size_t pending = 0, running = 0;
+    std::size_t pending = 0;
+    std::vector<double> running_elapsed;
     for (const Berm& b : berms_)
       if (b.state == Berm::Generating)
         st.running.push_back(b.file + ": generating" + (b.phase.empty() ? "" : ", " + b.phase));
@@ -660,17 +676,15 @@ class SweepRunner {
       for (const Run& r : rs) {
         if (r.state == Run::Pending) ++pending;
         if (r.state != Run::Running) continue;
-        ++running;
+        running_elapsed.push_back(std::chrono::duration<double>(now - r.started).count());
         char buf[160];
         std::snprintf(buf, sizeof buf, "%s t %.1f s", r.dir.substr(5).c_str(), r.sim_t);
         st.running.push_back(buf);
       }
     if (runs_timed_ > 0) {
-      // At most: pending runs above a later passing speed are skipped.
-      const double mean = run_wall_sum_ / static_cast<double>(runs_timed_);
-      st.eta_s = mean * (static_cast<double>(pending) + 0.5 * static_cast<double>(running)) /
-                 static_cast<double>(spec_.jobs);
-    } else if (pending + running == 0) {
+      st.eta_s = sweepEtaSeconds(run_wall_sum_ / static_cast<double>(runs_timed_), pending, running_elapsed,
+                                 spec_.jobs, &st.eta_lower_bound);
+    } else if (pending + running_elapsed.size() == 0) {
       st.eta_s = 0.0;
     }
     return st;

@@ -169,6 +169,21 @@ TEST(Sweep, TheStatusShowsWhereABermGenerationIs) {
   std::system(("rm -rf '" + out + "'").c_str());
 }
 
+TEST(Sweep, TheEtaCountsWhatTheRunsInFlightHaveLeft) {
+  bool lower = true;
+  // 3 pending at 100 s, runs in flight at 30 s and 80 s: (300 + 70 + 20) / 2.
+  EXPECT_DOUBLE_EQ(sweepEtaSeconds(100.0, 3, {30.0, 80.0}, 2, &lower), 195.0);
+  EXPECT_FALSE(lower);
+  // The last run, past the mean: its remainder is unknown, so the ETA is a
+  // lower bound that does not stand still at half a mean run.
+  EXPECT_DOUBLE_EQ(sweepEtaSeconds(100.0, 0, {250.0}, 2, &lower), 0.0);
+  EXPECT_TRUE(lower);
+  EXPECT_DOUBLE_EQ(sweepEtaSeconds(100.0, 1, {40.0, 120.0}, 2, &lower), 80.0);
+  EXPECT_TRUE(lower);
+  EXPECT_DOUBLE_EQ(sweepEtaSeconds(100.0, 0, {}, 2, &lower), 0.0);
+  EXPECT_FALSE(lower);
+}
+
 TEST(Sweep, AFailedRunIsRecordedAndTheOthersGoOn) {
   const std::string out = tempDir();
   SweepSpec s = oneConfigSweep(out);

@@ -186,10 +186,21 @@ struct SweepStatus {
   std::size_t berms_made = 0;
   double elapsed_s = 0.0;
   double eta_s = -1.0;        // -1: not known yet
+  /// eta_s is a lower bound: a run in flight has taken longer than the mean.
+  bool eta_lower_bound = false;
   std::string event;          // what just happened ("" for a periodic report)
   /// The runs in flight: "<run> t 3.2 s" (or "<berm>: generating").
   std::vector<std::string> running;
 };
+
+/// Estimated wall time left: the pending runs at the mean run time and each
+/// run in flight for what the mean leaves of it (elapsed_s: wall time since
+/// it started), spread over `jobs` workers. Pending runs above a later
+/// passing speed may be skipped, so it is at most that. `*lower_bound` is
+/// set when a run in flight is past the mean: its remainder is unknown and
+/// counted as 0.
+double sweepEtaSeconds(double mean_run_s, std::size_t pending, const std::vector<double>& running_elapsed_s,
+                       std::size_t jobs, bool* lower_bound);
 
 struct SweepOutcome {
   std::vector<SweepRunSummary> runs;   // finished, by configuration and speed
