@@ -195,9 +195,9 @@ struct SweepStatus {
 
 /// Estimated wall time left: the pending runs at the mean run time and each
 /// run in flight for what the mean leaves of it (elapsed_s: wall time since
-/// it started), spread over `jobs` workers. Pending runs above a later
-/// passing speed may be skipped, so it is at most that. `*lower_bound` is
-/// set when a run in flight is past the mean: its remainder is unknown and
+/// it started), spread over `jobs` workers. It cannot know which pending
+/// runs a later passing speed will skip, and counts them all. `*lower_bound`
+/// is set when a run in flight is past the mean: its remainder is unknown and
 /// counted as 0.
 double sweepEtaSeconds(double mean_run_s, std::size_t pending, const std::vector<double>& running_elapsed_s,
                        std::size_t jobs, bool* lower_bound);
