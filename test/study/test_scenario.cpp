@@ -14,7 +14,9 @@
 #include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/psd.h"
+#include "berm_sim/core/world.h"
 #include "berm_sim/study/scenario.h"
+#include "berm_sim/study/truck.h"
 
 namespace berm_sim {
 namespace {
@@ -89,6 +91,80 @@ TEST(Scenario, ReversingTruckStopsSlowAndPassesFast) {
   // the deepest overlap stays well below a tyre's 2 m radius.
   EXPECT_LT(a.max_penetration_m, 0.5);
   EXPECT_LT(b.max_penetration_m, 0.5);
+}
+
+// model.md section 6 and issue #5's initial state, checked at the release
+// (no step taken), on an empty berm file so that only the truck is built:
+// heading from beta (reversing in S1), every body at the approach velocity,
+// each tyre rolling (its contact point at rest along the heading), and in S4
+// the body parallel to the berm with half the speed toward it.
+TEST(Scenario, EachScenarioReleasesTheTruckAsSectionSixSays) {
+  const std::string file = "/tmp/test_scenario_empty_" + std::to_string(::getpid()) + ".berm";
+  BermState st;
+  st.params = scenarioBermParams(s1(10.0, ""));
+  st.params.length_m = 60.0;
+  saveBermState(file, st);
+  struct Case {
+    const char* scenario;
+    double beta_deg;          // NaN: the scenario's default
+    double heading_deg;       // chassis x axis from the berm's x axis (toward the berm)
+    double toward, along;     // velocity components / v: +x (toward the berm), +y (along it)
+  };
+  const double nan = std::nan("");
+  const double c30 = std::cos(30.0 * M_PI / 180.0), c10 = std::cos(10.0 * M_PI / 180.0);
+  const Case cases[] = {
+      {"S1", nan, 180.0, 1.0, 0.0},   // reversing, beta 90: the rear faces the berm
+      {"S2", nan, 0.0, 1.0, 0.0},     // head-on
+      {"S3", 30.0, 60.0, 0.5, c30},   // beta from the berm axis: sin(beta) toward it
+      {"S3", 10.0, 80.0, std::sin(10.0 * M_PI / 180.0), c10},
+      {"S4", nan, 90.0, 0.5, std::sqrt(0.75)},  // body along the berm, skid ratio 0.5
+  };
+  const double v = 20.0 / 3.6;
+  for (const Case& c : cases) {
+    ScenarioSpec spec = s1(20.0, file);
+    spec.scenario = c.scenario;
+    spec.angle_deg = c.beta_deg;
+    spec.threads = 1;
+    ScenarioRun run(spec);
+    const World& w = run.world();
+    const Truck& truck = run.truck();
+    const Body& chassis = w.body(truck.chassis());
+    const Vec3 fwd = chassis.pose.rot * Vec3::UnitX();
+    const double heading = std::atan2(fwd.y(), fwd.x()) * 180.0 / M_PI;
+    std::printf("%s beta %g deg: heading %.3f deg (expected %.1f), v/v0 = (%.4f, %.4f, %.4f)\n", c.scenario,
+                run.partial().angle_deg, heading, c.heading_deg, chassis.v.x() / v, chassis.v.y() / v,
+                chassis.v.z() / v);
+    EXPECT_NEAR(std::remainder(heading - c.heading_deg, 360.0), 0.0, 0.1) << c.scenario;
+    EXPECT_NEAR(std::fabs(fwd.z()), 0.0, 0.02) << c.scenario;  // the chassis rests level
+    // Every body moves with the chassis (its axis carries the settled
+    // pitch, so the horizontal parts are within cos(pitch) of the target).
+    for (std::uint32_t b : truck.bodies()) {
+      const Body& body = w.body(b);
+      if (body.shaft) continue;
+      EXPECT_NEAR(body.v.x(), c.toward * v, 1e-3 * v) << c.scenario << " body " << b;
+      EXPECT_NEAR(body.v.y(), c.along * v, 1e-3 * v) << c.scenario << " body " << b;
+      EXPECT_NEAR(body.v.z(), 0.0, 0.02 * v) << c.scenario << " body " << b;
+      EXPECT_LT((body.v - chassis.v).norm(), 1e-12 * v) << c.scenario << " body " << b;
+    }
+    // Rolling along the heading: the point of each tyre under its centre
+    // (on the terrain, z = 0) moves only across the heading (S4's skid).
+    // The wheels are spun up with the tyre ring's radius, and the ring rests
+    // on the terrain with only its contact overlap (the tyre's compliance is
+    // between hub and ring), so the slip is a small fraction of a per cent.
+    const double rolling = std::fabs(c.toward * fwd.x() + c.along * fwd.y()) * v;
+    ASSERT_EQ(run.tyres().size(), 6u);
+    double worst = 0.0;
+    for (std::uint32_t t : run.tyres()) {
+      const Body& tyre = w.body(t);
+      const Vec3 contact_v = tyre.v + tyre.w.cross(Vec3(0.0, 0.0, -tyre.pose.pos.z()));
+      const double slip = contact_v.dot(fwd);
+      worst = std::max(worst, std::fabs(slip) / v);
+      EXPECT_LT(std::fabs(slip), 5e-3 * v) << c.scenario << " tyre " << t;
+      EXPECT_NEAR(tyre.w.norm() * tyre.pose.pos.z(), rolling, 5e-3 * v) << c.scenario << " tyre " << t;
+    }
+    std::printf("  largest tyre slip along the heading %.2e of v; rolling speed %.4f of v\n", worst, rolling / v);
+  }
+  std::remove(file.c_str());
 }
 
 TEST(Scenario, BackAnalysisBermIsTheFullScaleTest) {
