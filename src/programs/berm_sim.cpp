@@ -338,11 +338,18 @@ bool printBackAnalysis(const Options& o) {
   if (o.iterations > 0) s.iterations = o.iterations;
   std::fprintf(stderr, "berm_sim: back-analysis: reversing at 11.5 km/h into the 1.8 m trapezium (%g m long), PSD x %g\n",
                s.berm.length, s.psd_scale);
+  // The berm is generated first: at the full PSD that takes many minutes,
+  // so its phases are printed as for berm-relax.
+  FillProgressPrinter berm_printer("berm_sim: back-analysis: berm");
+  s.berm_progress = std::ref(berm_printer);
+  const auto wall0 = std::chrono::steady_clock::now();
   double next = 0.0;
   s.progress = [&](double t, double v, double x) {
     if (t + 1e-9 < next) return;
     next += 0.5;
-    std::fprintf(stderr, "berm_sim: back-analysis: t %.2f s, speed %.2f km/h, wheel x %.2f m\n", t, 3.6 * v, x);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::fprintf(stderr, "berm_sim: back-analysis: t %.2f s, speed %.2f km/h, wheel x %.2f m, %.0f s wall\n", t,
+                 3.6 * v, x, wall);
   };
   const ScenarioResult r = runScenario(s);
   if (o.all) writeScenarioOutputs(o.report_dir + "/back_analysis", r);
