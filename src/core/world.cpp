@@ -61,7 +61,7 @@ bool reachesContact(double un, double depth, double upsilon, double h) {
 
 World::World() : World(Settings{}) {}
 
-World::World(const Settings& s) : settings_(s) {
+World::World(const Settings& s) : settings_(s), threads_(s.threads > 1 ? s.threads : 1) {
   Body ground;
   ground.name = "world";
   ground.motion = MotionType::Static;
@@ -134,6 +134,9 @@ void World::step() {
   const auto t0 = Clock::now();
   stats_ = StepStats{};
   stats_.step = step_count_;
+  governor_.configure(settings_.threads, settings_.adaptive_threads);
+  threads_ = governor_.threads();
+  stats_.threads = threads_;
   StageTimes& st = stats_.stages;
   auto lap = [last = t0](double& stage) mutable {
     const auto now = Clock::now();
@@ -175,6 +178,11 @@ void World::step() {
   stats_.wall_collide_s = seconds(t0, t1);
   stats_.wall_solve_s = seconds(t1, t2);
   stats_.wall_total_s = seconds(t0, Clock::now());
+  // Work at a fixed thread count: particle passes plus contact-row updates.
+  const double contacts = double(stats_.solve.sphere_contacts) + stats_.solve.body_contacts + stats_.solve.joint_rows;
+  const double impact = double(stats_.impact.sphere_contacts) + stats_.impact.body_contacts + stats_.impact.joint_rows;
+  governor_.record(stats_.wall_total_s, double(particles_.size()) + contacts * (stats_.solve.iterations + 1) +
+                                            impact * stats_.impact.iterations);
 }
 
 void World::updateSleep() {
@@ -230,7 +238,7 @@ void World::prepareBodies() {
   sb_.movable.resize(np + nb);
   const bool any_asleep = stats_.sleeping > 0;
   const std::int64_t n = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     sb_.m[i].v = particles_.v[i];
     sb_.m[i].w = particles_.w[i];
@@ -280,7 +288,7 @@ void World::collideParticlePairs() {
   const std::size_t np = particles_.size();
   if (np < 2) {
     // The grid is still built: shape queries use it.
-    grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, settings_.threads);
+    grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, threads_);
     sphere_contacts_.clear();
     pairs_.clear();
     pairs_x_.clear();
@@ -308,8 +316,8 @@ void World::collideParticlePairs() {
       const double r_mean = rsum / np;
       skin = std::min(r_mean, std::max(0.1 * r_mean, 8.0 * settings_.h * std::sqrt(v2max)));
     }
-    grid_.build(particles_.x, particles_.radius, grid_margin + skin, settings_.grid_cell, settings_.threads);
-    grid_.findPairs(particles_.x, particles_.radius, grid_margin + skin, pairs_, settings_.threads);
+    grid_.build(particles_.x, particles_.radius, grid_margin + skin, settings_.grid_cell, threads_);
+    grid_.findPairs(particles_.x, particles_.radius, grid_margin + skin, pairs_, threads_);
     pairs_x_ = particles_.x;
     pairs_r_ = particles_.radius;
     pairs_margin_ = grid_margin;
@@ -325,7 +333,7 @@ void World::collideParticlePairs() {
   const std::int64_t npairs = static_cast<std::int64_t>(pairs_.size());
   pair_cp_.resize(npairs);
   pair_valid_.resize(npairs);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npairs > 4096)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (npairs > 4096)
   for (std::int64_t k = 0; k < npairs; ++k) {
     const auto [i, j] = pairs_[k];
     const double ri = particles_.radius[i], rj = particles_.radius[j];
@@ -339,7 +347,7 @@ void World::collideParticlePairs() {
   }
   const std::int64_t nhits = static_cast<std::int64_t>(pair_hits_.size());
   sphere_contacts_.resize(nhits);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nhits > 2048)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nhits > 2048)
   for (std::int64_t m = 0; m < nhits; ++m) {
     const std::uint32_t k = pair_hits_[m];
     const auto [i, j] = pairs_[k];
@@ -382,7 +390,7 @@ void World::collideParticleShapes() {
       plane_hit_.resize(np);
       plane_cp_.resize(np);
       const std::int64_t n_i = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n_i > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n_i > kParallelMin)
       for (std::int64_t i = 0; i < n_i; ++i) {
         const double r = particles_.radius[i];
         plane_hit_[i] = (sb_.movable[i] || b_dynamic) &&
@@ -698,7 +706,7 @@ void World::impactStage() {
       const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
       return c.n.dot(sb_.m[c.a].v - vb);
     };
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
     for (std::int64_t i = 0; i < nc; ++i) {
       const SphereContact& c = sphere_contacts_[i];
       const double un = normalVelocity(c);
@@ -782,7 +790,7 @@ void World::impactStage() {
 void World::spookRhs() {
   // Upsilon G v with v the velocity after the impact stage, before forces.
   const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
   for (std::int64_t i = 0; i < nc; ++i) {
     SphereContact& c = sphere_contacts_[i];
     const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
@@ -800,7 +808,7 @@ void World::applyForces() {
   const Vec3 dvg = h * settings_.gravity;
   const std::size_t np = particles_.size();
   const std::int64_t n = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     if (sb_.movable[i]) sb_.m[i].v += dvg;
   }
@@ -840,7 +848,7 @@ void World::warmStart() {
   auto lookUp = [&](const std::vector<StoredImpulse>& prev, std::uint32_t begin, std::uint32_t end) {
     const std::int64_t n = std::int64_t(end) - begin;
     std::uint32_t found = 0;
-#pragma omp parallel num_threads(settings_.threads) if (n > kParallelMin) reduction(+ : found)
+#pragma omp parallel num_threads(threads_) if (n > kParallelMin) reduction(+ : found)
     {
       const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
       const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
@@ -954,7 +962,7 @@ void World::packSphereBatches() {
   sphere_body_lanes_.clear();
   batch_source_.resize(std::size_t(nbatches) * W);
   const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nc > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
   for (std::int64_t i = 0; i < nc; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     if (c.color >= kMaxColors) continue;
@@ -989,7 +997,7 @@ void World::applyWarmStart() {
   const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
   const std::vector<std::uint32_t>& begin = problem_.batch_begin;
   SphereBatch* batches = sphere_batches_.data();
-#pragma omp parallel num_threads(settings_.threads) if (nc > kParallelMin)
+#pragma omp parallel num_threads(threads_) if (nc > kParallelMin)
   for (std::int64_t k = 0; k < nparallel; ++k) {
 #pragma omp for schedule(static)
     for (std::int64_t i = begin[k]; i < std::int64_t(begin[k + 1]); ++i)
@@ -1012,13 +1020,13 @@ void World::solveMain() {
   SolverSettings s;
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;
-  s.threads = settings_.threads;
+  s.threads = threads_;
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
   constexpr std::uint32_t W = kSphereBatchLanes;
   const std::int64_t nb_i = static_cast<std::int64_t>(sphere_batches_.size());
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nb_i * W > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nb_i * W > kParallelMin)
   for (std::int64_t k = 0; k < nb_i; ++k) {
     const SphereBatch& batch = sphere_batches_[k];
     for (int l = 0; l < batch.lanes; ++l) batch.getImpulses(l, sphere_contacts_[batch_source_[k * W + l]]);
@@ -1035,7 +1043,7 @@ void World::integrate() {
   const double h = settings_.h;
   const std::size_t np = particles_.size();
   const std::int64_t n = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     particles_.v[i] = sb_.m[i].v;
     particles_.w[i] = sb_.m[i].w;
@@ -1083,7 +1091,7 @@ void World::storeImpulses() {
   prev_pp_.resize(num_pp_contacts_);
   const std::int64_t npp = num_pp_contacts_;
   double pen = 0.0;  // the largest penetration, read in the same passes
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (npp > kParallelMin) reduction(max : pen)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (npp > kParallelMin) reduction(max : pen)
   for (std::int64_t i = 0; i < npp; ++i) {
     const SphereContact& c = sphere_contacts_[i];
     prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
@@ -1100,7 +1108,7 @@ void World::storeImpulses() {
   const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
   prev_ps_.resize(nps);
   const std::int64_t nps_i = static_cast<std::int64_t>(nps);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) if (nps_i > kParallelMin) reduction(max : pen)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nps_i > kParallelMin) reduction(max : pen)
   for (std::int64_t i = 0; i < nps_i; ++i) {
     const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
     prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);

@@ -63,6 +63,9 @@ const char* kRunUsage =
     "  --h S              time step (default: the resolution's, 1e-3 s)\n"
     "  --iterations N     most PGS sweeps per step (default: the resolution's, 100)\n"
     "  --threads N        solver threads, 1-256 (default 1)\n"
+    "  --fixed-threads    every step on exactly N threads (default: a step may use\n"
+    "                     fewer when that measures faster, e.g. on a busy machine;\n"
+    "                     the results are the same for any thread count)\n"
     "  --truck-config FILE  truck extension file (default: the package's config/truck.yaml)\n"
     "  --impact-joints J  free (default): the compliant joints (tyre locks, struts) take\n"
     "                     no impulse in the impact stage; held: they are kept at\n"
@@ -107,6 +110,7 @@ struct RunOptions {
   std::string berm_file, save_berm, out, truck_config, impact_joints = "free";
   std::uint64_t seed = 1;
   double threads = 1;
+  bool fixed_threads = false;
   bool json = false, render = false, profile = false;
   RunRenderOptions ro;
 };
@@ -142,6 +146,7 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else if (n == "h") o.h = number();
   else if (n == "iterations") o.iterations = number();
   else if (n == "threads") o.threads = number();
+  else if (n == "fixed-threads") o.fixed_threads = cli::parseBool(name, v, kRunUsage);
   else if (n == "out") o.out = v;
   else if (n == "truck-config") o.truck_config = v;
   else if (n == "impact-joints") o.impact_joints = v;
@@ -217,7 +222,7 @@ void check(const RunOptions& o) {
 int runCommand(int argc, char** argv) {
   RunOptions o;
   // A --file is read first, so that the command line overrides it.
-  if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render", "profile"},
+  if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render", "profile", "fixed-threads"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
     return 0;
   check(o);
@@ -245,6 +250,7 @@ int runCommand(int argc, char** argv) {
   if (!std::isnan(o.iterations)) s.iterations = static_cast<int>(o.iterations);
   s.seed = o.seed;
   s.threads = static_cast<int>(o.threads);
+  s.adaptive_threads = !o.fixed_threads;
   s.truck_config = o.truck_config;
   s.impact_holds_compliant = o.impact_joints == "held";
   char name[160];

@@ -291,6 +291,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   ws.iterations = spec.iterations;
   ws.tolerance = spec.tolerance;
   ws.threads = spec.threads;
+  ws.adaptive_threads = spec.adaptive_threads;
   ws.solver = "hybrid";
   ws.sleep_speed = spec.sleep_speed;
   ws.impact_holds_compliant = spec.impact_holds_compliant;

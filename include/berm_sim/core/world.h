@@ -26,6 +26,7 @@
 #include "berm_sim/core/material.h"
 #include "berm_sim/core/particles.h"
 #include "berm_sim/core/solver.h"
+#include "berm_sim/core/thread_governor.h"
 #include "berm_sim/core/trimesh.h"
 
 namespace berm_sim {
@@ -90,6 +91,7 @@ struct StepStats {
   double wall_solve_s = 0.0;    // rows, impact stage, warm start and solve [s]
   double wall_iterate_s = 0.0;  // the main solver's iterations alone [s]
   double wall_total_s = 0.0;
+  int threads = 1;              // threads this step ran on (Settings::adaptive_threads)
   StageTimes stages;            // wall_total_s by stage
 };
 
@@ -125,7 +127,11 @@ class World {
     /// rebuild: 0.1 x the mean radius, or 8 h x the largest particle speed
     /// if that is more, at most the mean radius; 0: rebuild every step.
     double pair_skin = -1.0;
-    int threads = 1;
+    int threads = 1;                  // the most threads a step uses
+    /// Let each step use fewer than `threads` when that measures faster (a
+    /// busy machine: thread_governor.h). The results do not change: every
+    /// stage gives the same bits for any thread count.
+    bool adaptive_threads = true;
     bool warm_start = true;
     std::string solver = "hybrid";    // "hybrid" or "pgs"
     double max_speed = 1e3;           // speeds above this are a blow-up [m/s]
@@ -302,6 +308,8 @@ class World {
   PgsSolver pgs_;
   HybridSolver hybrid_;
   HybridSolver impact_hybrid_;
+  ThreadGovernor governor_;
+  int threads_ = 1;  // threads of the current step (governor_)
 };
 
 }  // namespace berm_sim

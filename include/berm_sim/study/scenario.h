@@ -79,6 +79,7 @@ struct ScenarioSpec {
   double tolerance = 1e-4;
   std::uint64_t seed = 1;
   int threads = 1;
+  bool adaptive_threads = true;  // World::Settings::adaptive_threads
   /// Called every output sample: simulated time [s], chassis speed [m/s],
   /// largest wheel x [m].
   std::function<void(double t, double speed, double max_wheel_x)> progress;
