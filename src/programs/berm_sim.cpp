@@ -1,4 +1,4 @@
-// The berm_sim command line (no roscore needed). See README.md, "Command line".
+// The berm_sim command line (no roscore needed). See docs/cli.md.
 //
 //   berm_sim validate [truck-static] [coast-down] [suspension-drop] [straight-line]
 //                     [berm-relax] [tilt-box] [options]

@@ -1,4 +1,4 @@
-// `berm_sim run`: one truck-berm run (scenario.h). See README.md, "Command line".
+// `berm_sim run`: one truck-berm run (scenario.h). See docs/cli.md.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -57,7 +57,7 @@ const char* kRunUsage =
     "  --clearance M      gap between the truck and the near toe at the start (0.5)\n"
     "  --max-time S       simulated time limit after the release (default 20)\n"
     "  --sleep-speed V    let rock slower than V m/s for 50 ms, farther than the wake\n"
-    "                     margin from the truck, sleep (frozen; README \"Sleeping\"); 0: off\n"
+    "                     margin from the truck, sleep (frozen; docs/physics.md \"Sleeping\"); 0: off\n"
     "  --wake-margin M    rock within M m of the truck's bounds stays awake (default 3)\n"
     "  --seed N           berm sampling seed, an integer in [0, 9e15] (default 1)\n"
     "  --h S              time step (default: the resolution's, 1e-3 s)\n"

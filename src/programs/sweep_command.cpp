@@ -1,5 +1,5 @@
 // `berm_sim sweep`: speed sweeps, critical velocities and design charts
-// (sweep.h). See README.md, "berm_sim sweep".
+// (sweep.h). See docs/cli.md, "berm_sim sweep".
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,7 +60,7 @@ const char* kSweepUsage =
     "  --progress-interval S  seconds between progress lines (default 30)\n"
     "  -h, --help         this text\n"
     "\n"
-    "On a Slurm cluster (README.md, \"Running the design study on a cluster\"):\n"
+    "On a Slurm cluster (docs/cluster.md):\n"
     "  --backend B        local (default: threads on this machine) or slurm: write\n"
     "                     job-array batch scripts (a berm array, then a run array\n"
     "                     after it) and submit them with sbatch; only runs without\n"

@@ -37,7 +37,7 @@ struct Particles {
 /// contacts in particle order and gives each thread a contiguous share of
 /// every colour, so in this order each thread works on its own slab of the
 /// particles, which stays in that core's cache instead of moving between
-/// cores after every colour. Measured on the default S2 berm (README,
+/// cores after every colour. Measured on the default S2 berm (docs/physics.md,
 /// "Threads and reproducibility"); a Z order (Morton) curve did worse there.
 std::vector<std::uint32_t> longestAxisOrder(const Particles& p);
 

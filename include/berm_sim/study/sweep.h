@@ -5,7 +5,7 @@
 // from the stopping positions, with its mean, minimum and maximum over the
 // seeds.
 //
-// Folder layout (SweepSpec::out_dir; README.md "berm_sim sweep"):
+// Folder layout (SweepSpec::out_dir; docs/cli.md "berm_sim sweep"):
 //   sweep.json                     the settings every run shares (resolution,
 //                                  time limit, berm length; a resumed sweep
 //                                  must ask for the same ones), the seeds
