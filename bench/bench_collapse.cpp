@@ -10,8 +10,11 @@
 //      positions are written to --output, and the JSON line has the wall time.
 //
 // "At rest": checked every --check-every seconds of simulated time from
-// --min-time on, the kinetic energy per particle (translational + rotational)
-// is below --ke-per-particle [J]; --sim-time is the cap. Floor and prism are
+// --min-time on, the translational kinetic energy per particle is below
+// --ke-per-particle [J]; --sim-time is the cap. Translational only, because
+// LIGGGHTS' CDT rolling friction does not resist spin about the contact
+// normal: there particles keep spinning in place (a constant rotational
+// energy) after the deposit has stopped. Floor and prism are
 // the pile bench's material (model.md Table 6: E 1e10 Pa, e 0.3, mu 0.5,
 // rolling resistance 0.2), the floor is as rough as a particle contact.
 // Prints one line of JSON on stdout.
@@ -140,6 +143,11 @@ int main(int argc, char** argv) {
   int steps = 0;
   bool at_rest = false;
   double ke = 0.0;
+  auto kineticTrans = [&]() {
+    double e = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) e += 0.5 * p.mass(i) * p.v[i].squaredNorm();
+    return e;
+  };
   const auto t_start = std::chrono::steady_clock::now();
   try {
     while (steps < max_steps) {
@@ -150,9 +158,9 @@ int main(int argc, char** argv) {
       contacts_sum += st.solve.sphere_contacts + st.solve.body_contacts;
       residual = std::max(residual, st.solve.residual);
       if (steps % check_steps == 0) {
-        ke = w.kineticEnergy();
+        ke = kineticTrans();
         for (const Vec3& v : p.v) vmax = std::max(vmax, v.norm());
-        std::fprintf(stderr, "\rbench_collapse %s: t = %.2f s, contacts %u, iterations %d, KE/particle %.3g J   ",
+        std::fprintf(stderr, "\rbench_collapse %s: t = %.2f s, contacts %u, iterations %d, translational KE/particle %.3g J   ",
                      scene.c_str(), w.time(), st.solve.sphere_contacts, st.solve.iterations, ke / n);
         if (w.time() >= min_time - 0.5 * ws.h && ke / n < ke_tol) {
           at_rest = true;
@@ -167,6 +175,7 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::fprintf(stderr, "\n");
   ke = w.kineticEnergy();
+  const double ke_trans = kineticTrans();
 
   FILE* f = std::fopen(output.c_str(), "w");
   if (!f) {
@@ -180,11 +189,11 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"scene\": \"%s\", \"particles\": %zu, \"threads\": %d, \"h_s\": %g, \"wall_radius_m\": %g, "
       "\"sim_time_s\": %.6g, \"steps\": %d, \"at_rest\": %s, \"wall_s\": %.4g, \"wall_s_per_sim_s\": %.4g, "
-      "\"pgs_iterations\": %.2f, \"contacts\": %.0f, \"residual\": %.3g, \"final_kinetic_energy_j\": %.6g, "
+      "\"pgs_iterations\": %.2f, \"contacts\": %.0f, \"residual\": %.3g, \"final_kinetic_energy_j\": %.6g, \"final_kinetic_energy_trans_j\": %.6g, "
       "\"max_speed_m_s\": %.3g, \"max_overlap_m\": %.3g, \"pile_height_m\": %.4f, \"peak_rss_mb\": %.1f, "
       "\"state_hash\": \"%016llx\"}\n",
       scene.c_str(), p.size(), ws.threads, ws.h, wall_radius, w.time(), steps, at_rest ? "true" : "false", wall,
       w.time() > 0 ? wall / w.time() : 0.0, steps ? iterations_sum / steps : 0.0, steps ? contacts_sum / steps : 0.0,
-      residual, ke, vmax, maxOverlap(w), pileHeight(w), peakRssMb(), static_cast<unsigned long long>(w.stateHash()));
+      residual, ke, ke_trans, vmax, maxOverlap(w), pileHeight(w), peakRssMb(), static_cast<unsigned long long>(w.stateHash()));
   return 0;
 }

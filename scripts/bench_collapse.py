@@ -19,7 +19,9 @@ LIGGGHTS"):
     (K threads) and in LIGGGHTS (bench/liggghts/in.collapse, read_data of the
     same column; 1 and 2 MPI ranks, the faster kept). Both run until the
     kinetic energy per particle is below --ke-per-particle, checked every
-    --check-every seconds of simulated time.
+    --check-every seconds of simulated time. Translational energy only:
+    LIGGGHTS' CDT rolling friction leaves spin about the contact normal
+    unresisted, and deposited particles keep spinning in place.
  4. the same post-processing for both final states:
       R_inf = the radius about the column axis containing 99 % of the
               particles: the 99th percentile (nearest rank) of
@@ -181,7 +183,8 @@ def run_liggghts(a, k, out, tag, data, dump):
     return {"mpi_ranks": k, "wall_s": wall, "process_wall_s": process_wall, "h_s": res["dt"],
             "sim_time_s": res["t"], "steps": int(res["steps"]), "particles": int(res["atoms"]),
             "final_kinetic_energy_j": res["ke"],
-            "at_rest": res["ke"] / max(1, res["atoms"]) < a.ke_per_particle, "dump": dump}
+            "final_kinetic_energy_trans_j": res["ke_trans"],
+            "at_rest": res["ke_trans"] / max(1, res["atoms"]) < a.ke_per_particle, "dump": dump}
 
 
 def main(argv=None):
@@ -239,7 +242,8 @@ def main(argv=None):
                     "R_max_m": bd["R_max_m"], "wall_s": berm["wall_s"], "sim_time_s": berm["sim_time_s"],
                     "at_rest": berm["at_rest"], "h_s": berm["h_s"], "threads": berm["threads"],
                     "steps": berm["steps"], "pgs_iterations": berm["pgs_iterations"],
-                    "residual": berm["residual"], "max_overlap_m": berm["max_overlap_m"],
+                    "residual": berm["residual"], "final_kinetic_energy_j": berm["final_kinetic_energy_j"],
+                    "final_kinetic_energy_trans_j": berm["final_kinetic_energy_trans_j"], "max_overlap_m": berm["max_overlap_m"],
                     "peak_rss_mb": berm["peak_rss_mb"]}
 
         lig_res, ratio, agree, rel = None, None, None, None
@@ -255,7 +259,7 @@ def main(argv=None):
             best = min(runs, key=lambda r: r["wall_s"])
             lig_res = {k: best[k] for k in ("runout", "height", "R_inf_m", "H_inf_m", "R_max_m", "wall_s",
                                             "process_wall_s", "sim_time_s", "at_rest", "h_s", "mpi_ranks",
-                                            "steps")}
+                                            "steps", "final_kinetic_energy_j", "final_kinetic_energy_trans_j")}
             lig_res["runs"] = [{k: r[k] for k in ("mpi_ranks", "wall_s", "runout", "height", "sim_time_s")}
                                for r in runs]
             ratio = best["wall_s"] / berm["wall_s"] if berm["wall_s"] > 0 else None
