@@ -30,14 +30,16 @@ endif()
 if(catkin_FOUND)
   # The ROS layer's packages and the node's messages (msg/, srv/).
   find_package(catkin REQUIRED COMPONENTS roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
-               sensor_msgs visualization_msgs rosgraph_msgs image_transport message_generation)
+               sensor_msgs visualization_msgs rosgraph_msgs image_transport message_generation
+               nav_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs)
   add_message_files(DIRECTORY msg FILES WheelState.msg WheelStates.msg TruckCmd.msg SolverReport.msg RunResult.msg)
   add_service_files(DIRECTORY srv FILES RunScenario.srv Step.srv)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
   catkin_package(INCLUDE_DIRS include
                  LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros
                  CATKIN_DEPENDS message_runtime roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
-                                sensor_msgs visualization_msgs rosgraph_msgs image_transport)
+                                sensor_msgs visualization_msgs rosgraph_msgs image_transport
+                                nav_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs)
 endif()
 
 # ---------------------------------------------------------------- core ----

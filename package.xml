@@ -36,6 +36,11 @@
   <depend>sensor_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>image_transport</depend>
+  <depend>nav_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
 
   <!-- msg/ and srv/ -->
   <build_depend>message_generation</build_depend>

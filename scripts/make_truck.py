@@ -11,7 +11,7 @@ It (re)writes, deterministically (same bytes on every run):
                                 engine/radiator block, front bumper, front deck, cab/ROPS
   meshes/cat797f_dump_body.stl  dump_body link: tail, floor, side walls, front wall, canopy
   meshes/cat797f_tyre.stl       tyre_* links: cylinder, axis along the link's y axis
-  urdf/cat797f.urdf             20 links, 19 tree joints
+  urdf/cat797f.urdf             20 bodies and the frame link base_link (21 links), 20 tree joints
   config/truck.yaml             what URDF cannot say (berm_sim_truck/1): compliant tyre
                                 locks, suspension springs, the loop joint, shafts,
                                 drivetrain couplings, load states, terrain contact
@@ -758,6 +758,12 @@ def make_urdf():
                           vorigin=cyl_x, material="steel"))
         s.append(joint_xml(name + "_joint", "continuous", "chassis", name, pos, (1, 0, 0),
                            comment="shaft rotation about x; coupled by config/truck.yaml couplings"))
+    # REP 105's base frame: a massless frame link (no body in the simulation),
+    # last in the document so every body keeps its place in the link order.
+    s.append('  <!-- REP 105 base frame: a massless frame link at the chassis origin (no body of its own) -->\n'
+             '  <link name="base_link"/>\n')
+    s.append(joint_xml("base_link_joint", "fixed", "chassis", "base_link", (0, 0, 0),
+                       comment="base_link = the chassis frame (the ROS node's base_frame)"))
     s.append('</robot>\n')
     return "".join(s)
 
@@ -779,8 +785,9 @@ def urdf_check(path):
     parent_of = {}
     for j in joints:
         parent_of[j.find("child").get("link")] = j
-    check(len(links) == 20, "URDF: %d links, expected 20" % len(links))
-    check(len(joints) == 19, "URDF: %d joints, expected 19" % len(joints))
+    check(len(links) == 21, "URDF: %d links, expected 21" % len(links))
+    check(len(joints) == 20, "URDF: %d joints, expected 20" % len(joints))
+    check(links["base_link"].find("inertial") is None, "URDF: base_link must be a massless frame link")
     roots = [n for n in links if n not in parent_of]
     check(roots == ["chassis"], "URDF: root links %r, expected ['chassis']" % roots)
 
@@ -798,8 +805,8 @@ def urdf_check(path):
 
     pm, mtot = {}, 0.0
     for name, l in links.items():
-        if name.endswith("_shaft"):
-            continue  # 1-DoF shafts: mass ignored
+        if name.endswith("_shaft") or name == "base_link":
+            continue  # 1-DoF shafts: mass ignored; base_link: a frame, no mass
         m = float(l.find("inertial/mass").get("value"))
         c = tuple(float(v) for v in l.find("inertial/origin").get("xyz").split())
         rot, t = pose(name)

@@ -559,4 +559,12 @@
     <origin xyz="1 0 2.01" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
   </joint>
+  <!-- REP 105 base frame: a massless frame link at the chassis origin (no body of its own) -->
+  <link name="base_link"/>
+  <!-- base_link = the chassis frame (the ROS node's base_frame) -->
+  <joint name="base_link_joint" type="fixed">
+    <parent link="chassis"/>
+    <child link="base_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
 </robot>

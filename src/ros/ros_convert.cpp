@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 
+#include "berm_sim/assets/robot_model.h"
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/truck.h"
 
@@ -65,21 +66,35 @@ void WheelTrackers::update(const ScenarioRun& run) {
   }
 }
 
-std::vector<geometry_msgs::TransformStamped> staticTransforms(const ros::Time& t) {
-  return {transform(Pose(), "world", "odom", t), transform(Pose(), "base_link", "chassis", t)};
+bool isFrameLink(const ScenarioRun& run, const std::string& link) {
+  const UrdfLink* l = run.model().findLink(link);
+  return l && !l->has_inertial && !l->parent_joint.empty();
 }
 
-std::vector<geometry_msgs::TransformStamped> linkTransforms(const ScenarioRun& run, const ros::Time& t) {
+std::vector<geometry_msgs::TransformStamped> staticTransforms(const ScenarioRun& run, const FrameNames& f,
+                                                              const ros::Time& t) {
+  std::vector<geometry_msgs::TransformStamped> out{transform(Pose(), f.world, f.odom, t)};
+  const RobotModel& m = run.model();
+  for (const std::string& link : run.truck().links()) {
+    if (!isFrameLink(run, link)) continue;
+    const UrdfJoint& j = m.joint(m.link(link).parent_joint);
+    out.push_back(transform(j.origin, j.parent, link, t));
+  }
+  return out;
+}
+
+std::vector<geometry_msgs::TransformStamped> linkTransforms(const ScenarioRun& run, const FrameNames& f,
+                                                            const ros::Time& t) {
   const Truck& truck = run.truck();
   const World& w = run.world();
   const RobotModel& m = run.model();
   std::vector<geometry_msgs::TransformStamped> out;
   std::vector<Pose> poses(truck.links().size());
   for (std::size_t i = 0; i < poses.size(); ++i) poses[i] = truck.linkPose(w, i);
-  out.push_back(transform(poses[0], "odom", "base_link", t));
+  out.push_back(transform(poses[0], f.odom, truck.links()[0], t));  // odom = world
   for (std::size_t i = 1; i < poses.size(); ++i) {
     const UrdfLink* l = m.findLink(truck.links()[i]);
-    if (!l || l->parent_joint.empty()) continue;
+    if (!l || l->parent_joint.empty() || !l->has_inertial) continue;  // frame links: /tf_static
     const std::string& parent = m.joint(l->parent_joint).parent;
     const std::size_t pi = linkIndexOf(run, parent);
     if (pi >= poses.size()) continue;
@@ -98,30 +113,62 @@ sensor_msgs::JointState jointState(const ScenarioRun& run, const ros::Time& t) {
     if (!rot && j.type != UrdfJointType::Prismatic) continue;
     const std::size_t pi = linkIndexOf(run, j.parent), ci = linkIndexOf(run, j.child);
     if (pi >= truck.links().size() || ci >= truck.links().size()) continue;
-    const Pose rel = j.origin.inverse() * (truck.linkPose(w, pi).inverse() * truck.linkPose(w, ci));
-    double q = 0.0;
+    const Pose parent = truck.linkPose(w, pi), child = truck.linkPose(w, ci);
+    const Pose rel = j.origin.inverse() * (parent.inverse() * child);
+    const Vec3 axis = (parent.rot * j.origin.rot) * j.axis.normalized();  // world
+    const Body& bp = w.body(truck.body(j.parent));
+    const Body& bc = w.body(truck.body(j.child));
+    double q = 0.0, qd = 0.0;
     if (rot) {
       const Quat r = rel.rot.normalized();
       q = 2.0 * std::atan2(r.vec().dot(j.axis), r.w());
       if (q > M_PI) q -= 2.0 * M_PI;
       if (q < -M_PI) q += 2.0 * M_PI;
+      qd = (bc.w - bp.w).dot(axis);
     } else {
       q = rel.pos.dot(j.axis);
+      qd = (bc.pointVelocity(child.pos) - bp.pointVelocity(child.pos)).dot(axis);
     }
     js.name.push_back(j.name);
     js.position.push_back(q);
-    js.velocity.push_back(0.0);
+    js.velocity.push_back(qd);
   }
   return js;
 }
 
-berm_sim::WheelStates wheelStates(const ScenarioRun& run, const WheelTrackers& tr, const ros::Time& t) {
+nav_msgs::Odometry odometry(const ScenarioRun& run, const FrameNames& f, const ros::Time& t) {
+  const Truck& truck = run.truck();
+  const World& w = run.world();
+  const std::size_t bi = linkIndexOf(run, f.base);
+  const Pose base = truck.linkPose(w, bi < truck.links().size() ? bi : 0);
+  const Body& b = w.body(truck.body(truck.links()[bi < truck.links().size() ? bi : 0]));
+  const geometry_msgs::TransformStamped ts = transform(base, f.odom, f.base, t);
+  nav_msgs::Odometry o;
+  o.header = ts.header;
+  o.child_frame_id = f.base;
+  o.pose.pose.position.x = base.pos.x();
+  o.pose.pose.position.y = base.pos.y();
+  o.pose.pose.position.z = base.pos.z();
+  o.pose.pose.orientation = ts.transform.rotation;
+  const Quat inv = base.rot.normalized().conjugate();
+  const Vec3 v = inv * b.pointVelocity(base.pos), om = inv * b.w;
+  o.twist.twist.linear.x = v.x();
+  o.twist.twist.linear.y = v.y();
+  o.twist.twist.linear.z = v.z();
+  o.twist.twist.angular.x = om.x();
+  o.twist.twist.angular.y = om.y();
+  o.twist.twist.angular.z = om.z();
+  return o;
+}
+
+berm_sim::WheelStates wheelStates(const ScenarioRun& run, const WheelTrackers& tr, const ros::Time& t,
+                                  const std::string& frame) {
   const World& w = run.world();
   const Truck& truck = run.truck();
   const ScenarioResult& part = run.partial();
   berm_sim::WheelStates ws;
   ws.header.stamp = t;
-  ws.header.frame_id = "world";
+  ws.header.frame_id = frame;
   ws.run_time = run.time();
   ws.c1_x = part.lines.c1_x;
   ws.c2_x = part.lines.c2_applies ? part.lines.c2_x : std::numeric_limits<double>::quiet_NaN();
@@ -183,11 +230,11 @@ berm_sim::SolverReport solverStats(const ScenarioRun& run, const ros::Time& t) {
   return m;
 }
 
-sensor_msgs::PointCloud2 particleCloud(const World& world, const ros::Time& t) {
+sensor_msgs::PointCloud2 particleCloud(const World& world, const ros::Time& t, const std::string& frame) {
   const Particles& p = world.particles();
   sensor_msgs::PointCloud2 pc;
   pc.header.stamp = t;
-  pc.header.frame_id = "world";
+  pc.header.frame_id = frame;
   pc.height = 1;
   pc.width = static_cast<std::uint32_t>(p.size());
   const char* names[5] = {"x", "y", "z", "radius", "speed"};
@@ -212,12 +259,19 @@ sensor_msgs::PointCloud2 particleCloud(const World& world, const ros::Time& t) {
   return pc;
 }
 
-visualization_msgs::MarkerArray bermMarkers(const BermGeometry& g, const CriteriaLines& lines, const ros::Time& t) {
+visualization_msgs::MarkerArray bermMarkers(const BermGeometry& g, const CriteriaLines& lines, const ros::Time& t,
+                                            const std::string& frame) {
   visualization_msgs::MarkerArray a;
+  visualization_msgs::Marker clear;  // the previous run's markers go first
+  clear.header.stamp = t;
+  clear.header.frame_id = frame;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  clear.pose.orientation.w = 1.0;
+  a.markers.push_back(clear);
   auto base = [&](int id, const char* ns, int type) {
     visualization_msgs::Marker m;
     m.header.stamp = t;
-    m.header.frame_id = "world";
+    m.header.frame_id = frame;
     m.ns = ns;
     m.id = id;
     m.type = type;
@@ -286,9 +340,9 @@ berm_sim::RunResult runResultMsg(const ScenarioResult& r) {
 }
 
 void cameraMessages(const Image& img, const Camera& cam, const ros::Time& t, sensor_msgs::Image& im,
-                    sensor_msgs::CameraInfo& info) {
+                    sensor_msgs::CameraInfo& info, const std::string& optical_frame) {
   im.header.stamp = t;
-  im.header.frame_id = "render_camera";
+  im.header.frame_id = optical_frame;
   im.width = static_cast<std::uint32_t>(img.width);
   im.height = static_cast<std::uint32_t>(img.height);
   im.encoding = "rgb8";
@@ -308,18 +362,25 @@ void cameraMessages(const Image& img, const Camera& cam, const ros::Time& t, sen
   info.P = {f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0};
 }
 
-geometry_msgs::TransformStamped cameraTransform(const Camera& cam, const ros::Time& t) {
+std::vector<geometry_msgs::TransformStamped> cameraTransforms(const Camera& cam, const FrameNames& f,
+                                                              const ros::Time& t) {
   const Vec3 fwd = (cam.target - cam.eye).normalized();
-  const Vec3 right = fwd.cross(cam.up).normalized();
-  const Vec3 down = fwd.cross(right);
+  const Vec3 left = cam.up.cross(fwd).normalized();
   Mat3 r;
-  r.col(0) = right;
-  r.col(1) = down;
-  r.col(2) = fwd;
-  Pose p;
-  p.pos = cam.eye;
-  p.rot = Quat(r);
-  return transform(p, "world", "render_camera", t);
+  r.col(0) = fwd;
+  r.col(1) = left;
+  r.col(2) = fwd.cross(left);
+  Pose body;
+  body.pos = cam.eye;
+  body.rot = Quat(r);
+  // REP 103: optical z = body x, optical x = -body y, optical y = -body z.
+  Mat3 o;
+  o.col(0) = Vec3(0, -1, 0);
+  o.col(1) = Vec3(0, 0, -1);
+  o.col(2) = Vec3(1, 0, 0);
+  Pose optical;
+  optical.rot = Quat(o);
+  return {transform(body, f.world, f.camera, t), transform(optical, f.camera, f.camera_optical, t)};
 }
 
 std::string defaultBagName(const std::string& dir, const std::string& scenario, const std::string& berm, double height, double speed_kmh) {

@@ -60,6 +60,12 @@ void validateParams(const NodeParams& p) {
   require(p.particles_rate > 0.0 && p.particles_rate <= 100.0, "~particles_rate must be in (0, 100] Hz");
   require(p.record_particle_decimation >= 1, "~record_particle_decimation must be at least 1");
   if (!p.berm_file.empty()) require(fileExists(p.berm_file), "~berm_file: no such file '" + p.berm_file + "'");
+  for (const auto& f : {std::make_pair("~world_frame", &p.frames.world), std::make_pair("~odom_frame", &p.frames.odom),
+                        std::make_pair("~base_frame", &p.frames.base)}) {
+    require(!f.second->empty() && f.second->find_first_of(" \t/") == std::string::npos,
+            std::string(f.first) + " must be a frame name without '/' or spaces, got '" + *f.second + "'");
+  }
+  require(p.frames.world != p.frames.odom, "~world_frame and ~odom_frame must differ");
   try {
     validate(renderOptions(p));
   } catch (const std::invalid_argument& e) {
@@ -78,6 +84,7 @@ SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   validateParams(p_);
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
+  odom_pub_ = pnh_.advertise<nav_msgs::Odometry>("odom", 10);
   wheels_pub_ = pnh_.advertise<berm_sim::WheelStates>("wheel_states", 10);
   particles_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>("particles", 2);
   berm_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("berm", 1, true);
@@ -98,7 +105,9 @@ SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   spec_ = specFrom(p_);
   if (p_.record) openBag(p_.bag.empty() ? defaultBagName(p_.out_dir, p_.scenario, p_.berm, p_.height, p_.speed_kmh) : p_.bag);
   startRun(spec_);
-  tf_static_->sendTransform(staticTransforms(now()));
+  require(run_->model().findLink(p_.frames.base) != nullptr,
+          "~base_frame must name a link of the truck's URDF (base_link, chassis, ...), got '" + p_.frames.base + "'");
+  tf_static_->sendTransform(staticTransforms(*run_, p_.frames, now()));
   pnh_.setParam("pid", static_cast<int>(::getpid()));
 }
 
@@ -141,6 +150,11 @@ void SimNode::readParams() {
   pnh_.param("render_fps", p_.render_fps, p_.render_fps);
   pnh_.param("render_width", p_.render_width, p_.render_width);
   pnh_.param("render_height", p_.render_height, p_.render_height);
+  pnh_.param<std::string>("world_frame", p_.frames.world, p_.frames.world);
+  pnh_.param<std::string>("odom_frame", p_.frames.odom, p_.frames.odom);
+  pnh_.param<std::string>("base_frame", p_.frames.base, p_.frames.base);
+  p_.frames.camera = "render_camera";
+  p_.frames.camera_optical = "render_camera_optical";
 }
 
 ScenarioSpec SimNode::specFrom(const NodeParams& p) const {
@@ -211,9 +225,9 @@ void SimNode::publishCamera(const Image& img, const Camera& cam) {
   if (camera_pub_.getNumSubscribers() == 0) return;
   sensor_msgs::Image im;
   sensor_msgs::CameraInfo info;
-  cameraMessages(img, cam, now(), im, info);
+  cameraMessages(img, cam, now(), im, info, p_.frames.camera_optical);
   camera_pub_.publish(im, info);
-  tf_->sendTransform(cameraTransform(cam, now()));
+  tf_->sendTransform(cameraTransforms(cam, p_.frames, now()));
 }
 
 void SimNode::publishClock() {
@@ -225,16 +239,19 @@ void SimNode::publishClock() {
 void SimNode::publishTf() {
   const ros::Time t = now();
   tf2_msgs::TFMessage tfm;
-  tfm.transforms = linkTransforms(*run_, t);
-  for (const geometry_msgs::TransformStamped& ts : tfm.transforms) tf_->sendTransform(ts);
+  tfm.transforms = linkTransforms(*run_, p_.frames, t);
+  tf_->sendTransform(tfm.transforms);  // one TFMessage
   record("/tf", tfm);
   sensor_msgs::JointState js = jointState(*run_, t);
   joint_pub_.publish(js);
   record("/joint_states", js);
+  const nav_msgs::Odometry od = odometry(*run_, p_.frames, t);
+  odom_pub_.publish(od);
+  record(pnh_.getNamespace() + "/odom", od);
 }
 
 void SimNode::publishWheels() {
-  berm_sim::WheelStates ws = wheelStates(*run_, trackers_, now());
+  berm_sim::WheelStates ws = wheelStates(*run_, trackers_, now(), p_.frames.world);
   wheels_pub_.publish(ws);
   record(pnh_.getNamespace() + "/wheel_states", ws);
 }
@@ -253,13 +270,13 @@ void SimNode::publishParticles() {
   const bool want_topic = particles_pub_.getNumSubscribers() > 0;
   ++particle_clouds_;
   if (!want_bag && !want_topic) return;
-  const sensor_msgs::PointCloud2 pc = particleCloud(run_->world(), now());
+  const sensor_msgs::PointCloud2 pc = particleCloud(run_->world(), now(), p_.frames.world);
   if (want_topic) particles_pub_.publish(pc);
   if (want_bag) bag_->write(pnh_.getNamespace() + "/particles", now(), pc);
 }
 
 void SimNode::publishBerm() {
-  const visualization_msgs::MarkerArray m = bermMarkers(run_->geometry(), run_->partial().lines, now());
+  const visualization_msgs::MarkerArray m = bermMarkers(run_->geometry(), run_->partial().lines, now(), p_.frames.world);
   berm_pub_.publish(m);
   record(pnh_.getNamespace() + "/berm", m);
 }
@@ -268,7 +285,7 @@ void SimNode::publishAll(bool force) {
   const double t = run_->time();
   if (bag_ && bag_static_pending_) {
     tf2_msgs::TFMessage st;
-    st.transforms = staticTransforms(now());
+    st.transforms = staticTransforms(*run_, p_.frames, now());
     record("/tf_static", st);
     bag_static_pending_ = false;
   }

@@ -387,8 +387,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   tyres.insert(tyres.end(), truck.rearTyres().begin(), truck.rearTyres().end());
   res.wheels.resize(tyres.size());
   for (std::size_t k = 0; k < tyres.size(); ++k) {
-    const auto it = std::find(truck.bodies().begin(), truck.bodies().end(), tyres[k]);
-    res.wheels[k].name = truck.links()[static_cast<std::size_t>(it - truck.bodies().begin())];
+    res.wheels[k].name = truck.linkOfBody(tyres[k]);
   }
   I.start = world.body(truck.chassis()).pose.pos;
   I.touched_since.assign(tyres.size(), false);

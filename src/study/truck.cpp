@@ -60,6 +60,13 @@ struct JointInfo {
   int parent = -1, child = -1;  // link indices
 };
 
+/// A massless frame link: no <inertial>, no <collision>, a leaf joined to
+/// its parent by a fixed joint (REP 105's base_link).
+bool isFrameLink(const RobotModel& model, const UrdfLink& l) {
+  if (l.has_inertial || !l.collisions.empty() || !l.child_joints.empty() || l.parent_joint.empty()) return false;
+  return model.joint(l.parent_joint).type == UrdfJointType::Fixed;
+}
+
 }  // namespace
 
 std::string truckTorqueError(double drive, double brake) {
@@ -112,10 +119,20 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   std::vector<Pose> com_pose(nl);
   std::vector<int> is_shaft(nl, 0);
   t.links_.resize(nl);
-  t.bodies_.resize(nl);
+  t.link_body_.resize(nl);
+  std::vector<int> is_frame(nl, 0);
   for (std::size_t i = 0; i < nl; ++i) {
     const UrdfLink& l = model.links[i];
     t.links_[i] = l.name;
+    if (isFrameLink(model, l)) {
+      // A massless frame link (base_link): no body of its own, it rides on
+      // its parent's body (no body, shape or joint is added for it).
+      const std::size_t parent = static_cast<std::size_t>(model.linkIndex(model.joint(l.parent_joint).parent));
+      is_frame[i] = 1;
+      com_pose[i] = com_pose[parent];
+      t.link_body_[i] = t.link_body_[parent];
+      continue;
+    }
     if (!l.has_inertial) {
       throw AssetError(model.source, "link '" + l.name + "'", "a truck link needs an <inertial>");
     }
@@ -145,9 +162,9 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
       t.total_mass_ += mass;
       t.coordinates_ += 6;
     }
-    t.bodies_[i] = world.addBody(b);
+    t.link_body_[i] = world.addBody(b);
   }
-  t.chassis_ = t.bodies_[0];
+  t.chassis_ = t.link_body_[0];
   t.body_to_link_.resize(nl);
   t.link_parent_.assign(nl, -1);
   t.rel_to_parent_.resize(nl);
@@ -203,7 +220,7 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
           break;
         }
       }
-      world.addShape(t.bodies_[i], s);
+      world.addShape(t.link_body_[i], s);
     }
   }
 
@@ -246,11 +263,12 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     const UrdfJoint& u = ji.urdf;
     const int p = ji.parent, c = ji.child;
     if (is_shaft[c]) continue;  // a shaft's rotation is its only DoF
+    if (is_frame[c]) continue;  // a frame link has no body to join
     const Pose frame_world = link_pose[p] * u.origin;
     Joint j;
     j.name = ji.name;
-    j.body_a = t.bodies_[p];
-    j.body_b = t.bodies_[c];
+    j.body_a = t.link_body_[p];
+    j.body_b = t.link_body_[c];
     const std::string where = "joint '" + ji.name + "'";
     const std::string parent_name = model.links[p].name, child_name = model.links[c].name;
     switch (u.type) {
@@ -281,7 +299,7 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
         }
         const std::uint32_t id = add(j, ji.name, TruckConstraintRole::WheelAxle, 5);
         if (tyre >= 0) {
-          t.wheels_.push_back({id, t.bodies_[c], t.bodies_[tyre], tyre_radius[tyre]});
+          t.wheels_.push_back({id, t.link_body_[c], t.link_body_[tyre], tyre_radius[tyre]});
         }
         break;
       }
@@ -314,7 +332,7 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   // Tyres by axle: front of the mean tyre position along the chassis x.
   std::vector<std::pair<double, std::uint32_t>> tyres;
   for (const Wheel& wh : t.wheels_) {
-    const int li = static_cast<int>(std::find(t.bodies_.begin(), t.bodies_.end(), wh.tyre) - t.bodies_.begin());
+    const int li = static_cast<int>(std::find(t.link_body_.begin(), t.link_body_.end(), wh.tyre) - t.link_body_.begin());
     tyres.emplace_back(link_pose[0].applyInverse(com_pose[li].pos).x(), wh.tyre);
   }
   double mean_x = 0.0;
@@ -338,8 +356,8 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     for (const TruckCouplingTerm& term : cp.terms) {
       const JointInfo& ji = *by_name.at(term.joint);
       const Vec3 axis_world = (link_pose[ji.parent] * ji.urdf.origin).rot * ji.urdf.axis.normalized();
-      accumulate(t.bodies_[ji.child], term.ratio * axis_world);
-      accumulate(t.bodies_[ji.parent], -term.ratio * axis_world);
+      accumulate(t.link_body_[ji.child], term.ratio * axis_world);
+      accumulate(t.link_body_[ji.parent], -term.ratio * axis_world);
     }
     Joint j;
     j.name = cp.name;
@@ -366,7 +384,7 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   t.brake_torque_ = opt.brake_torque >= 0.0 ? opt.brake_torque : config.brake_torque;
   t.drive_torque_ = std::isnan(opt.drive_torque) ? config.drive_torque : opt.drive_torque;
   const int engine = model.linkIndex(opt.engine_shaft);
-  if (engine >= 0 && is_shaft[engine]) t.engine_shaft_ = static_cast<int>(t.bodies_[engine]);
+  if (engine >= 0 && is_shaft[engine]) t.engine_shaft_ = static_cast<int>(t.link_body_[engine]);
   if (t.drive_torque_ != 0.0 && t.engine_shaft_ < 0) {
     throw AssetError(config.file, "drivetrain.drive_torque",
                      "a drive torque needs the shaft link '" + opt.engine_shaft + "' (listed under shafts)");
@@ -374,15 +392,23 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   for (const auto& jn : t.joint_names_) {
     if (jn.first == "gear_box") t.gear_engaged_ = world.joints()[jn.second].max_torque != 0.0;
   }
+  for (std::size_t i = 0; i < nl; ++i)
+    if (!is_frame[i]) t.bodies_.push_back(t.link_body_[i]);
   t.setSpeed(world, opt.speed);
   return t;
+}
+
+const std::string& Truck::linkOfBody(std::uint32_t body) const {
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    if (link_body_[i] == body) return links_[i];
+  throw std::out_of_range("truck has no body " + std::to_string(body));
 }
 
 void Truck::setSpeed(World& world, double speed) const {
   const Body& chassis = world.body(chassis_);
   const Vec3 forward = chassis.pose.rot * Vec3::UnitX();
-  for (std::size_t i = 0; i < bodies_.size(); ++i) {
-    Body& b = world.body(bodies_[i]);
+  for (std::size_t i = 0; i < link_body_.size(); ++i) {
+    Body& b = world.body(link_body_[i]);
     b.v = shaft_links_[i] ? Vec3::Zero() : Vec3(speed * forward);
     b.w = Vec3::Zero();
   }
@@ -401,10 +427,10 @@ void Truck::matchShaftSpeeds(World& world) const {
   // Shaft speeds consistent with the wheels: solve each engaged coupling for
   // the one shaft whose speed is still unknown (differential, then gear box,
   // then torque converter); disengaged couplings leave their shaft as it is.
-  std::vector<int> known(bodies_.size());
-  for (std::size_t i = 0; i < bodies_.size(); ++i) known[i] = !shaft_links_[i];
+  std::vector<int> known(link_body_.size());
+  for (std::size_t i = 0; i < link_body_.size(); ++i) known[i] = !shaft_links_[i];
   auto linkOf = [&](std::uint32_t body) {
-    return static_cast<int>(std::find(bodies_.begin(), bodies_.end(), body) - bodies_.begin());
+    return static_cast<int>(std::find(link_body_.begin(), link_body_.end(), body) - link_body_.begin());
   };
   for (std::size_t pass = 0; pass < joint_names_.size(); ++pass) {
     bool progress = false;
@@ -416,7 +442,7 @@ void Truck::matchShaftSpeeds(World& world) const {
       for (const CouplingTerm& term : j.terms) {
         const int li = linkOf(term.body);
         const Body& b = world.body(term.body);
-        if (li >= static_cast<int>(bodies_.size()) || known[li]) {
+        if (li >= static_cast<int>(link_body_.size()) || known[li]) {
           sum += term.coefficient * (b.pose.rot * term.axis).dot(b.w);
         } else {
           unknown = li;
@@ -425,7 +451,7 @@ void Truck::matchShaftSpeeds(World& world) const {
       }
       if (n_unknown != 1) continue;
       for (const CouplingTerm& term : j.terms) {
-        if (term.body != bodies_[unknown]) continue;
+        if (term.body != link_body_[unknown]) continue;
         Body& b = world.body(term.body);
         const Vec3 shaft = b.pose.rot * b.shaft_axis.normalized();
         const double along = term.coefficient * (b.pose.rot * term.axis).dot(shaft);
@@ -451,7 +477,7 @@ void Truck::applyDriveTorque(World& w, double torque) const {
 
 std::uint32_t Truck::body(const std::string& link) const {
   for (std::size_t i = 0; i < links_.size(); ++i)
-    if (links_[i] == link) return bodies_[i];
+    if (links_[i] == link) return link_body_[i];
   throw std::out_of_range("truck has no link '" + link + "'");
 }
 
@@ -518,7 +544,7 @@ Pose Truck::linkPose(const World& w, std::size_t i) const {
   if (i >= links_.size()) throw std::out_of_range("Truck::linkPose: no link " + std::to_string(i));
   if (link_is_shaft_[i] && link_parent_[i] >= 0)
     return linkPose(w, static_cast<std::size_t>(link_parent_[i])) * rel_to_parent_[i];
-  return w.body(bodies_[i]).pose * body_to_link_[i];
+  return w.body(link_body_[i]).pose * body_to_link_[i];
 }
 
 double Truck::forwardSpeed(const World& w) const {

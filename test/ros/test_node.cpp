@@ -4,10 +4,12 @@
 // the node was stopped with SIGINT. The tests run in this order and share
 // the node.
 #include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_msgs/TFMessage.h>
@@ -39,6 +41,9 @@ std::vector<double> g_particle_stamps;
 std::vector<double> g_clock;
 std::size_t g_particle_points = 0;
 std::set<std::string> g_tf_children;
+std::size_t g_tf_messages = 0, g_tf_max_transforms = 0;
+std::vector<sensor_msgs::JointState> g_joints;
+std::vector<nav_msgs::Odometry> g_odom;
 std::size_t g_wheels_test1 = 0, g_particles_test1 = 0;
 
 void onWheels(const berm_sim::WheelStates::ConstPtr& m) { g_wheels.push_back(*m); }
@@ -49,7 +54,11 @@ void onParticles(const sensor_msgs::PointCloud2::ConstPtr& m) {
 void onClock(const rosgraph_msgs::Clock::ConstPtr& m) { g_clock.push_back(m->clock.toSec()); }
 void onTf(const tf2_msgs::TFMessage::ConstPtr& m) {
   for (const auto& t : m->transforms) g_tf_children.insert(t.child_frame_id);
+  ++g_tf_messages;
+  g_tf_max_transforms = std::max(g_tf_max_transforms, m->transforms.size());
 }
+void onJoints(const sensor_msgs::JointState::ConstPtr& m) { g_joints.push_back(*m); }
+void onOdom(const nav_msgs::Odometry::ConstPtr& m) { g_odom.push_back(*m); }
 
 int g_resets = 0;  // ~reset calls that succeeded: the bag the node records into
 
@@ -83,6 +92,8 @@ TEST(BermSimNode, PublishesAtTheConfiguredRates) {
   static ros::Subscriber s2 = nh.subscribe(kNode + "/particles", 100, onParticles);
   static ros::Subscriber s3 = nh.subscribe("/clock", 5000, onClock);
   static ros::Subscriber s4 = nh.subscribe("/tf", 1000, onTf);
+  static ros::Subscriber s5 = nh.subscribe("/joint_states", 1000, onJoints);
+  static ros::Subscriber s6 = nh.subscribe(kNode + "/odom", 1000, onOdom);
   ASSERT_TRUE(ros::service::waitForService(kNode + "/unpause", ros::Duration(180)));
   // Let the subscriptions connect before the node starts stepping.
   spinUntil([] { return s1.getNumPublishers() > 0 && s2.getNumPublishers() > 0 && s3.getNumPublishers() > 0; }, 30);
@@ -114,8 +125,46 @@ TEST(BermSimNode, PublishesAtTheConfiguredRates) {
   ASSERT_GE(g_clock.size(), 500u);
   for (std::size_t i = 1; i < g_clock.size(); ++i) ASSERT_GT(g_clock[i], g_clock[i - 1]);
   EXPECT_GT(g_clock.front(), 0.0);
-  for (const char* f : {"base_link", "dump_body", "tyre_front_left", "tyre_rear_right_outer"})
+  for (const char* f : {"chassis", "dump_body", "tyre_front_left", "tyre_rear_right_outer"})
     EXPECT_TRUE(g_tf_children.count(f)) << f;
+  // base_link is a frame link: on /tf_static, not /tf.
+  EXPECT_FALSE(g_tf_children.count("base_link"));
+  // One TFMessage per publication, every moving link in it.
+  EXPECT_GE(g_tf_max_transforms, 19u);
+  EXPECT_NEAR(double(g_tf_messages), double(g_wheels.size()), 0.1 * g_wheels.size() + 3);
+}
+
+// Issue #29 item 3: /joint_states carries rates (the wheels spin while the
+// truck rolls) and ~odom the chassis's pose and twist, REP 105 frames.
+TEST(BermSimNode, JointStatesAndOdometry) {
+  ASSERT_FALSE(g_joints.empty());
+  ASSERT_FALSE(g_odom.empty());
+  const sensor_msgs::JointState& js = g_joints.back();
+  ASSERT_EQ(js.name.size(), js.velocity.size());
+  ASSERT_EQ(js.name.size(), js.position.size());
+  const nav_msgs::Odometry& od = g_odom.back();
+  EXPECT_EQ(od.header.frame_id, "odom");
+  EXPECT_EQ(od.child_frame_id, "base_link");
+  const double v = od.twist.twist.linear.x;  // 10 km/h forward, in base_link
+  EXPECT_GT(v, 0.5 * 10 / 3.6);
+  EXPECT_LT(v, 1.2 * 10 / 3.6);
+  int wheels = 0;
+  for (std::size_t i = 0; i < js.name.size(); ++i) {
+    if (js.name[i].find("_wheel_") == std::string::npos) continue;
+    ++wheels;
+    // Rolling: spin = v / R (R about 1.97 m), about the axle's +y.
+    EXPECT_NEAR(js.velocity[i], v / 1.97, 0.25 * v / 1.97) << js.name[i];
+  }
+  EXPECT_EQ(wheels, 6);
+  bool spring_moves = false;
+  for (const sensor_msgs::JointState& j : g_joints)
+    for (std::size_t i = 0; i < j.name.size(); ++i)
+      if (j.name[i].find("suspension") != std::string::npos && std::abs(j.velocity[i]) > 1e-4) spring_moves = true;
+  EXPECT_TRUE(spring_moves);
+  // ~odom's speed is the derivative of its pose.
+  const nav_msgs::Odometry& a = g_odom[g_odom.size() - 11];
+  const double dt = od.header.stamp.toSec() - a.header.stamp.toSec();
+  EXPECT_NEAR((od.pose.pose.position.x - a.pose.pose.position.x) / dt, v, 0.05 * v);
 }
 
 // 4. ~pause / ~step / ~reset as documented; every wheel frame resolves in

@@ -53,6 +53,7 @@ struct NodeParams {
   std::string camera = "oblique";
   double render_fps = 10.0;      // frames per simulated second
   int render_width = 960, render_height = 540;
+  FrameNames frames;             // world_frame, odom_frame, base_frame (a URDF link)
 };
 
 class SimNode {
@@ -113,7 +114,7 @@ class SimNode {
   ros::WallTime wall_start_;
   double sim_at_wall_start_ = 0.0;
 
-  ros::Publisher clock_pub_, joint_pub_, wheels_pub_, particles_pub_, berm_pub_, stats_pub_, result_pub_;
+  ros::Publisher clock_pub_, joint_pub_, odom_pub_, wheels_pub_, particles_pub_, berm_pub_, stats_pub_, result_pub_;
   ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_, step_srv_, run_srv_;
   ros::Subscriber cmd_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;

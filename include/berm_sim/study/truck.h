@@ -93,8 +93,12 @@ class Truck {
   bool hasJoint(const std::string& name) const;
 
   std::uint32_t chassis() const { return chassis_; }
+  /// The truck's bodies, each once, in link order (a frame link has none).
   const std::vector<std::uint32_t>& bodies() const { return bodies_; }
+  /// Every URDF link, depth-first (RobotModel::links), frame links included.
   const std::vector<std::string>& links() const { return links_; }
+  /// The link whose body `body` is (its first link); throws std::out_of_range.
+  const std::string& linkOfBody(std::uint32_t body) const;
   /// Tyre bodies of the front and the rear axle (by x position relative to
   /// the mid-wheelbase).
   const std::vector<std::uint32_t>& frontTyres() const { return front_tyres_; }
@@ -113,7 +117,8 @@ class Truck {
   /// The frame of URDF link `i` (index into links()) in the world: the body
   /// pose moved from the centre of mass back to the link origin; a shaft
   /// link (a 1-DoF shaft body) keeps its zero-configuration pose relative to
-  /// its parent link.
+  /// its parent link; a frame link (massless, no collision, a fixed leaf:
+  /// base_link) has no body and moves with its parent's.
   Pose linkPose(const World& w, std::size_t i) const;
 
   /// Forward speed of the chassis centre of mass along its x axis [m/s].
@@ -152,7 +157,8 @@ class Truck {
   void matchShaftSpeeds(World& w) const;
 
   std::vector<std::string> links_;
-  std::vector<std::uint32_t> bodies_;
+  std::vector<std::uint32_t> link_body_;  // per link: its body (a frame link: its parent's)
+  std::vector<std::uint32_t> bodies_;     // the truck's bodies, each once, in link order
   std::vector<std::pair<std::string, std::uint32_t>> joint_names_;
   std::vector<std::pair<TruckConstraintRole, int>> roles_;  // per joint: role, DoF removed (Table 3)
   std::vector<std::uint32_t> front_tyres_, rear_tyres_;
