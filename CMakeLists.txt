@@ -32,9 +32,11 @@ if(catkin_FOUND)
   find_package(catkin REQUIRED COMPONENTS roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
                sensor_msgs visualization_msgs rosgraph_msgs image_transport message_generation
                nav_msgs diagnostic_msgs diagnostic_updater actionlib actionlib_msgs)
-  add_message_files(DIRECTORY msg FILES WheelState.msg WheelStates.msg TruckCmd.msg SolverReport.msg RunResult.msg)
+  add_message_files(DIRECTORY msg FILES WheelState.msg WheelStates.msg TruckCmd.msg SolverReport.msg RunResult.msg
+                    NodeStatus.msg)
   add_service_files(DIRECTORY srv FILES RunScenario.srv Step.srv)
-  generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+  add_action_files(DIRECTORY action FILES RunScenario.action)
+  generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
   catkin_package(INCLUDE_DIRS include
                  LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros
                  CATKIN_DEPENDS message_runtime roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
@@ -181,6 +183,16 @@ if(BUILD_TESTING)
       target_link_libraries(test_berm_sim_node berm_sim_ros ${catkin_LIBRARIES})
       target_compile_definitions(test_berm_sim_node PRIVATE BERM_SIM_CLI="$<TARGET_FILE:berm_sim>")
       add_dependencies(test_berm_sim_node berm_sim_node berm_sim)
+      # Issue #29: scenario.launch itself, the action, diagnostics; issue #30: SIGINT during generation.
+      add_rostest_gtest(test_berm_sim_launch test/ros/launch.test test/ros/test_launch.cpp)
+      target_link_libraries(test_berm_sim_launch berm_sim_ros ${catkin_LIBRARIES})
+      add_dependencies(test_berm_sim_launch berm_sim_node)
+      add_rostest_gtest(test_berm_sim_node_sigint test/ros/sigint.test test/ros/test_node_sigint.cpp)
+      target_link_libraries(test_berm_sim_node_sigint berm_sim_ros ${catkin_LIBRARIES})
+      add_dependencies(test_berm_sim_node_sigint berm_sim_node)
+      add_rostest_gtest(test_berm_sim_replay test/ros/replay.test test/ros/test_replay.cpp)
+      target_link_libraries(test_berm_sim_replay berm_sim_ros ${catkin_LIBRARIES})
+      add_dependencies(test_berm_sim_replay berm_sim_node)
     endif()
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)

@@ -41,6 +41,7 @@
   <depend>diagnostic_updater</depend>
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
 
   <!-- msg/ and srv/ -->
   <build_depend>message_generation</build_depend>

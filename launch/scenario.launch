@@ -27,15 +27,23 @@
   <arg name="render" default="false" doc="render frames (OUT_DIR/SCENARIO_N_frames/) and publish ~camera/image"/>
   <arg name="camera" default="oblique" doc="render camera: side, oblique, top, behind, follow"/>
   <arg name="render_fps" default="10" doc="rendered frames per simulated second"/>
-  <arg name="rviz" default="false" doc="start rviz with config/berm_sim.rviz"/>
-  <arg name="headless" default="true" doc="no GUI at all (overrides rviz)"/>
+  <arg name="rviz" default="false" doc="open rviz with config/berm_sim.rviz (in the node's namespace)"/>
+  <arg name="headless" default="$(eval optenv('DISPLAY', '') == '')"
+       doc="no GUI at all, even with rviz:=true (default: true only when there is no DISPLAY)"/>
+  <arg name="node_name" default="berm_sim_node" doc="the node's name (rviz follows it)"/>
+  <arg name="world_frame" default="world" doc="the fixed frame (REP 105 world; rviz's fixed frame)"/>
+  <arg name="odom_frame" default="odom" doc="the odometry frame (identity to world)"/>
+  <arg name="base_frame" default="base_link" doc="~odom's child frame: a link of the URDF"/>
   <arg name="params" default="$(find berm_sim)/config/berm_sim_node.yaml"
        doc="node parameters without a launch arg (solver step h, iterations, seed, render size, record_topics)"/>
 
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find berm_sim)/urdf/cat797f.urdf"/>
 
-  <node name="berm_sim_node" pkg="berm_sim" type="berm_sim_node" output="screen" required="$(arg exit_when_done)">
+  <!-- Not required="true": with exit_when_done the node exits 0 after its run and roslaunch ends by
+       itself once its processes have ended, without the red "REQUIRED process has died!" banner
+       (a crash still shows as "process has died"). -->
+  <node name="$(arg node_name)" pkg="berm_sim" type="berm_sim_node" output="screen">
     <rosparam command="load" file="$(arg params)"/>
     <param name="scenario" value="$(arg scenario)"/>
     <param name="berm" value="$(arg berm)"/>
@@ -61,11 +69,13 @@
     <param name="render" value="$(arg render)"/>
     <param name="camera" value="$(arg camera)"/>
     <param name="render_fps" value="$(arg render_fps)" type="double"/>
+    <param name="world_frame" value="$(arg world_frame)"/>
+    <param name="odom_frame" value="$(arg odom_frame)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
   </node>
 
-  <group if="$(arg rviz)">
-    <group unless="$(arg headless)">
-      <node name="rviz" pkg="rviz" type="rviz" args="-d $(find berm_sim)/config/berm_sim.rviz"/>
-    </group>
-  </group>
+  <!-- rviz in the node's namespace: the config's relative topic names (particles, berm, camera/image)
+       resolve to this node's, whatever its name. -->
+  <node if="$(eval rviz and not headless)" ns="$(arg node_name)" name="rviz" pkg="rviz" type="rviz"
+        args="-d $(find berm_sim)/config/berm_sim.rviz --fixed-frame $(arg world_frame)"/>
 </launch>

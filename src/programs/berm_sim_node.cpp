@@ -1,4 +1,4 @@
-// berm_sim_node: the ROS 1 node (sim_node.h). See README.md, "ROS node".
+// berm_sim_node: the ROS 1 node (sim_node.h). See docs/ros-node-api.md.
 #include <ros/ros.h>
 
 #include <csignal>
@@ -12,10 +12,14 @@ void onSignal(int) { berm_sim::SimNode::requestShutdown(); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Our own SIGINT/SIGTERM handling: the bag is closed (indexed) first.
+  // Our own SIGINT/SIGTERM handling: the run ends and the bag is closed
+  // (indexed) first, at any moment (also during the berm generation).
   ros::init(argc, argv, "berm_sim_node", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // The simulation owns the time: /use_sim_time true unless someone set it
+  // (before the first NodeHandle: ros::start() reads it).
+  if (ros::master::check() && !ros::param::has("/use_sim_time")) ros::param::set("/use_sim_time", true);
   ros::NodeHandle nh, pnh("~");
   int status = 0;
   try {

@@ -21,12 +21,14 @@ TEST(RvizConfig, IsYamlShowingTheNodeTopicsInTheWorldFrame) {
     EXPECT_EQ(by_class.count(c), 1u) << c;
   ASSERT_EQ(by_class.count("rviz/PointCloud2"), 1u);
   const YamlNode cloud = by_class.at("rviz/PointCloud2");
-  EXPECT_EQ(cloud.getString("Topic"), "/berm_sim_node/particles");
+  // Relative names: rviz runs in the node's namespace (scenario.launch), so
+  // the config works under any node name (issue #29).
+  EXPECT_EQ(cloud.getString("Topic"), "particles");
   EXPECT_EQ(cloud.getString("Channel Name"), "speed");  // coloured by speed
   EXPECT_TRUE(cloud.getBool("Enabled"));
-  EXPECT_EQ(by_class.at("rviz/MarkerArray").getString("Marker Topic"), "/berm_sim_node/berm");
-  EXPECT_EQ(by_class.at("rviz/Image").getString("Image Topic"), "/berm_sim_node/camera/image");
-  EXPECT_EQ(by_class.at("rviz/RobotModel").getString("Robot Description"), "robot_description");
+  EXPECT_EQ(by_class.at("rviz/MarkerArray").getString("Marker Topic"), "berm");
+  EXPECT_EQ(by_class.at("rviz/Image").getString("Image Topic"), "camera/image");
+  EXPECT_EQ(by_class.at("rviz/RobotModel").getString("Robot Description"), "/robot_description");
   // rviz sizes the window only when all four are given.
   const YamlNode win = cfg.child("Window Geometry");
   for (const char* k : {"X", "Y", "Width", "Height"}) EXPECT_TRUE(win.has(k)) << k;

@@ -1,4 +1,4 @@
-// rostest of berm_sim_node (issue #6, tests 1-5), run by test/ros/node.test:
+// rostest of berm_sim_node (issues #6, #29), run by test/ros/node.test:
 // topics and their rates, ~pause/~step/~reset with tf lookups after a reset,
 // ~truck_cmd, bad requests, ~run_scenario against the command line, and the bag after
 // the node was stopped with SIGINT. The tests run in this order and share
@@ -17,6 +17,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -122,8 +123,15 @@ TEST(BermSimNode, PublishesAtTheConfiguredRates) {
     EXPECT_NEAR(g_particle_stamps[i] - g_particle_stamps[i - 1], 0.2, 1e-6);
   EXPECT_GT(g_particle_points, 500u);
 
+  // /clock never goes backwards; while no run steps (the berm generation,
+  // paused) it repeats its value, so that time is valid for new nodes.
   ASSERT_GE(g_clock.size(), 500u);
-  for (std::size_t i = 1; i < g_clock.size(); ++i) ASSERT_GT(g_clock[i], g_clock[i - 1]);
+  std::size_t advances = 0;
+  for (std::size_t i = 1; i < g_clock.size(); ++i) {
+    ASSERT_GE(g_clock[i], g_clock[i - 1]);
+    advances += g_clock[i] > g_clock[i - 1];
+  }
+  EXPECT_GE(advances, 500u);
   EXPECT_GT(g_clock.front(), 0.0);
   for (const char* f : {"chassis", "dump_body", "tyre_front_left", "tyre_rear_right_outer"})
     EXPECT_TRUE(g_tf_children.count(f)) << f;
@@ -295,7 +303,7 @@ TEST(BermSimNode, RunScenarioMatchesTheCommandLine) {
 
   const std::string cmd = std::string(BERM_SIM_CLI) +
                           " run --scenario S1 --berm tri --height 2 --length 6 --speed-kmh 5 --max-time 4 --json"
-                          " --out /tmp/berm_sim_rostest_cli 2>/dev/null";
+                          " --out /tmp/berm_sim_rostest_cli_" + std::to_string(::getpid()) + " 2>/dev/null";
   FILE* p = ::popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   std::string out;
@@ -377,7 +385,7 @@ TEST(BermSimNode, RenderBagGivesTheExpectedFrames) {
   ASSERT_GT(last, first);
   const double fps = 20.0;
   const int expect = static_cast<int>(std::floor((last - first) * fps + 1e-6)) + 1;
-  const std::string out = "/tmp/berm_sim_rostest_frames";
+  const std::string out = "/tmp/berm_sim_rostest_frames_" + std::to_string(::getpid());
   std::system(("rm -rf " + out).c_str());
   const std::string cmd = std::string(BERM_SIM_CLI) + " render-bag " + bag + " --out " + out +
                           " --fps 20 --size 320x180 --camera side";

@@ -1,0 +1,179 @@
+#include "berm_sim/ros/node_params.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "berm_sim/assets/output_files.h"
+
+namespace berm_sim {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+std::string fmtG(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void validateFrames(const FrameNames& f) {
+  for (const auto& n : {std::make_pair("~world_frame", &f.world), std::make_pair("~odom_frame", &f.odom),
+                        std::make_pair("~base_frame", &f.base)}) {
+    require(!n.second->empty() && n.second->find_first_of(" \t/") == std::string::npos,
+            std::string(n.first) + " must be a frame name without '/' or spaces, got '" + *n.second + "'");
+  }
+  require(f.world != f.odom, "~world_frame and ~odom_frame must differ");
+}
+
+}  // namespace
+
+RunRenderOptions renderOptions(const NodeParams& p) {
+  RunRenderOptions ro;
+  ro.camera = p.camera;
+  ro.fps = p.render_fps;
+  ro.width = p.render_width;
+  ro.height = p.render_height;
+  return ro;
+}
+
+NodeParams readNodeParams(const ros::NodeHandle& pnh) {
+  NodeParams p;
+  pnh.param<std::string>("scenario", p.scenario, p.scenario);
+  pnh.param<std::string>("berm", p.berm, p.berm);
+  pnh.param<std::string>("resolution", p.resolution, p.resolution);
+  pnh.param<std::string>("load", p.load, p.load);
+  pnh.param("height", p.height, p.height);
+  pnh.param("top_width", p.top_width, p.top_width);
+  pnh.param("speed_kmh", p.speed_kmh, p.speed_kmh);
+  pnh.param("angle_deg", p.angle_deg, p.angle_deg);
+  pnh.param("length", p.length, p.length);
+  pnh.param<std::string>("berm_file", p.berm_file, p.berm_file);
+  pnh.param("max_time", p.max_time, p.max_time);
+  pnh.param("h", p.h, p.h);
+  pnh.param("iterations", p.iterations, p.iterations);
+  pnh.param("threads", p.threads, p.threads);
+  int seed = static_cast<int>(p.seed);
+  pnh.param("seed", seed, seed);
+  require(seed >= 0, "~seed must be >= 0");
+  p.seed = static_cast<std::uint64_t>(seed);
+  pnh.param("output_rate", p.output_rate, p.output_rate);
+  pnh.param("particles_rate", p.particles_rate, p.particles_rate);
+  pnh.param("real_time", p.real_time, p.real_time);
+  pnh.param("autostart", p.autostart, p.autostart);
+  pnh.param("exit_when_done", p.exit_when_done, p.exit_when_done);
+  pnh.param("record", p.record, p.record);
+  pnh.param<std::string>("bag", p.bag, p.bag);
+  pnh.param<std::string>("out_dir", p.out_dir, p.out_dir);
+  pnh.param("record_topics", p.record_topics, p.record_topics);
+  pnh.param("record_particle_decimation", p.record_particle_decimation, p.record_particle_decimation);
+  pnh.param("render", p.render, p.render);
+  pnh.param<std::string>("camera", p.camera, p.camera);
+  pnh.param("render_fps", p.render_fps, p.render_fps);
+  pnh.param("render_width", p.render_width, p.render_width);
+  pnh.param("render_height", p.render_height, p.render_height);
+  pnh.param<std::string>("world_frame", p.frames.world, p.frames.world);
+  pnh.param<std::string>("odom_frame", p.frames.odom, p.frames.odom);
+  pnh.param<std::string>("base_frame", p.frames.base, p.frames.base);
+  pnh.param("diagnostic_period", p.diagnostic_period, p.diagnostic_period);
+  return p;
+}
+
+void validateNodeParams(const NodeParams& p) {
+  require(std::isfinite(p.height) && std::isfinite(p.speed_kmh) && std::isfinite(p.angle_deg) &&
+              std::isfinite(p.top_width) && std::isfinite(p.length) && std::isfinite(p.max_time) && std::isfinite(p.h),
+          "numbers must be finite (height, top_width, speed_kmh, angle_deg, length, max_time, h)");
+  require(p.scenario == "S1" || p.scenario == "S2" || p.scenario == "S3" || p.scenario == "S4",
+          "~scenario must be S1, S2, S3 or S4, got '" + p.scenario + "'");
+  require(p.berm == "tri" || p.berm == "tra1" || p.berm == "tra2", "~berm must be tri, tra1 or tra2, got '" + p.berm + "'");
+  require(p.height > 0.0 && p.height <= 10.0, "~height must be in (0, 10] m");
+  require(p.top_width < 0.0 || p.top_width <= 20.0, "~top_width must be at most 20 m (negative: the geometry's)");
+  require(p.speed_kmh > 0.0 && p.speed_kmh <= 200.0, "~speed_kmh must be in (0, 200] km/h");
+  require(p.angle_deg < 0.0 || p.angle_deg <= 90.0, "~angle_deg must be in [0, 90] deg (negative: the scenario's)");
+  require(p.length == 0.0 || (p.length >= 5.0 && p.length <= 200.0), "~length must be 0 (default) or in [5, 200] m");
+  require(std::any_of(std::begin(kResolutionPresets), std::end(kResolutionPresets),
+                      [&](const ResolutionPreset& r) { return p.resolution == r.name; }),
+          "~resolution must be " + resolutionNames() + ", got '" + p.resolution + "'");
+  require(p.load == "loaded" || p.load == "empty", "~load must be loaded or empty");
+  require(p.max_time > 0.0 && p.max_time <= 600.0, "~max_time must be in (0, 600] s");
+  require(p.h > 0.0 && p.h <= 0.01, "~h must be in (0, 0.01] s");
+  require(p.iterations >= 1 && p.iterations <= 10000, "~iterations must be in [1, 10000]");
+  require(p.threads >= 1 && p.threads <= 256, "~threads must be in [1, 256]");
+  require(p.output_rate > 0.0 && p.output_rate <= 1000.0, "~output_rate must be in (0, 1000] Hz");
+  require(p.particles_rate > 0.0 && p.particles_rate <= 100.0, "~particles_rate must be in (0, 100] Hz");
+  require(p.record_particle_decimation >= 1, "~record_particle_decimation must be at least 1");
+  require(p.diagnostic_period >= 0.1 && p.diagnostic_period <= 60.0, "~diagnostic_period must be in [0.1, 60] s");
+  if (!p.berm_file.empty()) require(fileExists(p.berm_file), "~berm_file: no such file '" + p.berm_file + "'");
+  validateFrames(p.frames);
+  try {
+    validate(renderOptions(p));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("~camera/~render_fps/~render_width/~render_height: ") + e.what());
+  }
+}
+
+NodeParams mergeGoal(const NodeParams& base, const berm_sim::RunScenarioGoal& g) {
+  NodeParams p = base;
+  if (!g.scenario.empty()) p.scenario = g.scenario;
+  if (!g.berm.empty()) p.berm = g.berm;
+  if (!g.resolution.empty()) p.resolution = g.resolution;
+  if (!g.load.empty()) p.load = g.load;
+  if (g.has_height) p.height = g.height;
+  if (g.has_top_width) p.top_width = g.top_width;
+  if (g.has_speed_kmh) p.speed_kmh = g.speed_kmh;
+  if (g.has_angle_deg) p.angle_deg = g.angle_deg;
+  if (g.has_length) p.length = g.length;
+  if (g.has_max_time) p.max_time = g.max_time;
+  if (g.has_seed) p.seed = g.seed;
+  if (g.has_berm_file) p.berm_file = g.berm_file;
+  if (g.has_record) p.record = g.record;
+  require(g.bag.empty() || g.bag.find('\0') == std::string::npos, "bag: not a file name");
+  p.bag = g.bag;  // a goal's bag is its own ("": the default name)
+  try {
+    validateNodeParams(p);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("goal: ") + e.what());
+  }
+  return p;
+}
+
+NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenario::Request& r) {
+  NodeParams p = base;
+  if (!r.scenario.empty()) p.scenario = r.scenario;
+  if (!r.berm.empty()) p.berm = r.berm;
+  if (r.height != 0.0) p.height = r.height;
+  if (r.top_width != 0.0) p.top_width = r.top_width;
+  if (r.speed_kmh != 0.0) p.speed_kmh = r.speed_kmh;
+  if (r.angle_deg != 0.0) p.angle_deg = r.angle_deg;
+  if (!r.resolution.empty()) p.resolution = r.resolution;
+  if (!r.berm_file.empty()) p.berm_file = r.berm_file;
+  if (r.length != 0.0) p.length = r.length;
+  if (r.max_time != 0.0) p.max_time = r.max_time;
+  p.bag.clear();
+  validateNodeParams(p);
+  return p;
+}
+
+ScenarioSpec specFromParams(const NodeParams& p) {
+  ScenarioSpec s = studyScenarioSpec(p.scenario, p.berm, p.height, p.speed_kmh, p.resolution, p.length);
+  if (p.top_width >= 0.0) s.berm.top_width = p.top_width;
+  if (p.angle_deg >= 0.0) s.angle_deg = p.angle_deg;
+  s.load_state = p.load;
+  s.max_time_s = p.max_time;
+  s.h = p.h;
+  s.iterations = p.iterations;
+  s.threads = p.threads;
+  s.seed = p.seed;
+  s.berm_file = p.berm_file;
+  return s;
+}
+
+std::string runLabel(const NodeParams& p) {
+  return p.scenario + " " + p.berm + " H " + fmtG(p.height) + " m " + fmtG(p.speed_kmh) + " km/h " + p.resolution;
+}
+
+}  // namespace berm_sim
