@@ -193,6 +193,8 @@ if(BUILD_TESTING)
       add_rostest_gtest(test_berm_sim_replay test/ros/replay.test test/ros/test_replay.cpp)
       target_link_libraries(test_berm_sim_replay berm_sim_ros ${catkin_LIBRARIES})
       add_dependencies(test_berm_sim_replay berm_sim_node)
+      add_test(NAME ros.launch_nodes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/launch_nodes.sh)
+      set_tests_properties(ros.launch_nodes PROPERTIES TIMEOUT 120)
     endif()
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)

@@ -40,7 +40,7 @@
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find berm_sim)/urdf/cat797f.urdf"/>
 
-  <!-- Not required="true": with exit_when_done the node exits 0 after its run and roslaunch ends by
+  <!-- Not marked required: with exit_when_done the node exits 0 after its run and roslaunch ends by
        itself once its processes have ended, without the red "REQUIRED process has died!" banner
        (a crash still shows as "process has died"). -->
   <node name="$(arg node_name)" pkg="berm_sim" type="berm_sim_node" output="screen">

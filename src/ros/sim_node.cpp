@@ -305,6 +305,12 @@ void SimNode::installRun(const RunRequest& req, std::unique_ptr<ScenarioRun> run
   run_ = std::move(run);
   run_p_ = req.p;
   spec_ = run_->spec();
+  {
+    std::lock_guard<std::mutex> sl(stat_mu_);
+    diag_sweeps_cap_ = spec_.iterations;
+    diag_tolerance_ = spec_.tolerance;
+    blow_up_ = false;
+  }
   drive_torque_ = 0.0;  // a new run starts as the scenario's: neutral, no brake
   if (run_p_.render) {
     const RunRenderOptions ro = renderOptions(run_p_);
@@ -644,12 +650,14 @@ void SimNode::diagSolver(diagnostic_updater::DiagnosticStatusWrapper& s) {
   std::lock_guard<std::mutex> sl(stat_mu_);
   using diagnostic_msgs::DiagnosticStatus;
   const berm_sim::SolverReport& st = last_stats_;
-  const int cap = run_p_.iterations;
+  const int cap = diag_sweeps_cap_;
+  const double tol = diag_tolerance_;
   if (blow_up_) s.summary(DiagnosticStatus::ERROR, "the run blew up: " + last_error_);
   else if (!std::isfinite(st.residual) || !std::isfinite(st.max_penetration))
     s.summary(DiagnosticStatus::ERROR, "non-finite solver state");
-  else if (st.step > 0 && st.iterations >= cap)
-    s.summaryf(DiagnosticStatus::WARN, "not converged: all %d sweeps used, residual %.3g m/s", cap, st.residual);
+  else if (st.step > 0 && st.iterations >= cap && st.residual > tol)
+    s.summaryf(DiagnosticStatus::WARN, "not converged: all %d sweeps used, residual %.3g m/s above %.3g", cap,
+               st.residual, tol);
   else if (st.max_penetration > 0.05)
     s.summaryf(DiagnosticStatus::WARN, "large penetration %.3f m", st.max_penetration);
   else s.summary(DiagnosticStatus::OK, st.step > 0 ? "converged" : "no step yet");
@@ -657,6 +665,7 @@ void SimNode::diagSolver(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("residual [m/s]", st.residual);
   s.add("sweeps used", st.iterations);
   s.add("sweeps allowed", cap);
+  s.add("tolerance [m/s]", tol);
   s.add("max penetration [m]", st.max_penetration);
   s.add("real-time factor", st.real_time_factor);
   s.add("wall per step [s]", st.wall_per_step);

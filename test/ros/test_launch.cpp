@@ -13,6 +13,7 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
 #include <map>
@@ -220,6 +221,25 @@ TEST_F(Launch, JointStatesHaveRatesAndOdomMatchesTf) {
                 1.0, 1e-6);
   }
   EXPECT_GE(checked, 3);
+}
+
+// Every run's ~berm markers start with a DELETEALL (rviz drops the last
+// run's markers).
+TEST_F(Launch, BermMarkersStartWithDeleteAll) {
+  ros::NodeHandle nh;
+  visualization_msgs::MarkerArray got;
+  bool have = false;
+  ros::Subscriber s = nh.subscribe<visualization_msgs::MarkerArray>(
+      kNode + "/berm", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
+        std::lock_guard<std::mutex> l(g_mu);
+        got = *m;
+        have = true;
+      });
+  ASSERT_TRUE(waitFor([&] { return have; }, 600));
+  std::lock_guard<std::mutex> l(g_mu);
+  ASSERT_GE(got.markers.size(), 3u);
+  EXPECT_EQ(got.markers[0].action, visualization_msgs::Marker::DELETEALL);
+  for (std::size_t i = 1; i < got.markers.size(); ++i) EXPECT_EQ(got.markers[i].action, visualization_msgs::Marker::ADD);
 }
 
 // /diagnostics carries the run and the solver, ~status is latched.

@@ -188,6 +188,8 @@ class SimNode {
   std::string gen_phase_;
   std::string last_error_;
   bool blow_up_ = false;
+  int diag_sweeps_cap_ = 100;    // the run's iterations
+  double diag_tolerance_ = 1e-4; // the run's solver tolerance [m/s]
   ros::WallTime next_gen_report_;
 
   ros::Publisher clock_pub_, joint_pub_, odom_pub_, wheels_pub_, particles_pub_, berm_pub_, stats_pub_, result_pub_,
