@@ -21,6 +21,7 @@
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/fill_progress.h"
 #include "berm_sim/study/truck.h"
+#include "berm_sim/study/truck_scene.h"
 
 namespace berm_sim {
 
@@ -50,6 +51,13 @@ void SimNode::requestShutdown() { shutdown_requested_ = true; }
 SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh), svc_nh_(pnh) {
   p_ = readNodeParams(pnh_);
   validateNodeParams(p_);
+  {
+    // ~base_frame names a link of the node's truck (the default truck.yaml's URDF): checked now, not
+    // after a berm generation.
+    const RobotModel truck = loadUrdf(loadTruckConfig(defaultTruckConfigFile()).urdf_file);
+    require(truck.findLink(p_.frames.base) != nullptr,
+            "~base_frame must name a link of the truck's URDF (base_link, chassis, ...), got '" + p_.frames.base + "'");
+  }
   svc_nh_.setCallbackQueue(&svc_queue_);
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
@@ -326,10 +334,6 @@ void SimNode::installRun(const RunRequest& req, std::unique_ptr<ScenarioRun> run
   trackers_ = WheelTrackers(run_->tyres().size());
   wall_start_ = ros::WallTime::now();
   sim_at_wall_start_ = 0.0;
-  if (runs_started_ == 1) {
-    require(run_->model().findLink(p_.frames.base) != nullptr,
-            "~base_frame must name a link of the truck's URDF (base_link, chassis, ...), got '" + p_.frames.base + "'");
-  }
   tf_static_->sendTransform(staticTransforms(*run_, p_.frames, now()));
   bag_static_pending_ = true;
   publishBerm();
