@@ -15,7 +15,8 @@
 #     of the first sweep, and a row per seed with the spread over the seeds.
 # Stops the daemons it started, by their PIDs.
 #   slurm_sweep.sh BERM_SIM SOURCE_DIR
-# Exit 77 (skipped) only when BERM_SIM_SKIP_SLURM=1 and Slurm cannot run here.
+# Exit 77 (skipped, ctest's SKIP_RETURN_CODE) when not run as root (slurmd
+# needs root), or when BERM_SIM_SKIP_SLURM=1 and the Slurm programs are missing.
 set -u
 BIN=$1
 SRC=$2
@@ -25,7 +26,11 @@ skip_or_fail() {
   if [ "${BERM_SIM_SKIP_SLURM:-0}" = 1 ]; then exit 77; fi
   exit 1
 }
-[ "$(id -u)" -eq 0 ] || skip_or_fail "slurm_sweep: needs root to start slurmd"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "slurm_sweep: skipped: needs root to start slurmd"
+  rmdir "$WORK"
+  exit 77
+fi
 for b in munged slurmctld slurmd sbatch squeue scontrol; do
   PATH=/usr/sbin:$PATH command -v $b >/dev/null || skip_or_fail "slurm_sweep: $b missing (scripts/setup-deps cluster)"
 done
