@@ -1,6 +1,8 @@
 // Default data files of the package (config/...), found through
-// ROS_PACKAGE_PATH or, for programs and tests run from the build tree, the
-// source folder the package was built from.
+// ROS_PACKAGE_PATH or else, for an installed copy (catkin's install space:
+// the library in <prefix>/lib), <prefix>/share/berm_sim, and for programs and
+// tests run from the build tree (or catkin's devel space), the source folder
+// the package was built from.
 #pragma once
 
 #include <string>
