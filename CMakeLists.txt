@@ -9,8 +9,16 @@ project(berm_sim VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Release unless a build type is given, for berm_sim only: in the cache when
+# berm_sim is the top-level project, as a directory variable when it is one
+# package of a catkin workspace (the workspace's other packages keep theirs).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  else()
+    set(CMAKE_BUILD_TYPE Release)
+    message(STATUS "berm_sim: no CMAKE_BUILD_TYPE given, building berm_sim (only) as Release")
+  endif()
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
@@ -34,10 +42,15 @@ if(catkin_FOUND)
   add_message_files(DIRECTORY msg FILES WheelState.msg WheelStates.msg TruckCmd.msg SolverReport.msg RunResult.msg)
   add_service_files(DIRECTORY srv FILES RunScenario.srv Step.srv)
   generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+  # What a downstream find_package(catkin REQUIRED COMPONENTS berm_sim) gets:
+  # the libraries, the headers and those of the libraries they expose (Eigen,
+  # yaml-cpp), from the devel or the install space.
+  find_package(yaml-cpp REQUIRED)
   catkin_package(INCLUDE_DIRS include
                  LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros
                  CATKIN_DEPENDS message_runtime roscpp rosbag tf2_ros tf2_msgs std_msgs std_srvs geometry_msgs
-                                sensor_msgs visualization_msgs rosgraph_msgs image_transport)
+                                sensor_msgs visualization_msgs rosgraph_msgs image_transport
+                 DEPENDS EIGEN3 YAML_CPP)
 endif()
 
 # ---------------------------------------------------------------- core ----
@@ -78,8 +91,12 @@ if(NOT BERM_SIM_CORE_ONLY)
   add_library(berm_sim_study ${BERM_SIM_STUDY_SOURCES})
   target_link_libraries(berm_sim_study PUBLIC berm_sim_assets)
   target_compile_options(berm_sim_study PRIVATE -Wall -Wextra -Wno-unused-parameter)
-  # Default data location (package://berm_sim/...) when ROS_PACKAGE_PATH has none.
-  target_compile_definitions(berm_sim_study PRIVATE BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # Default data location (package://berm_sim/...) when ROS_PACKAGE_PATH has
+  # none: an installed copy's share/berm_sim, else the source folder (on the
+  # one file that uses it, so the other objects do not depend on the path).
+  set_source_files_properties(src/study/package_files.cpp PROPERTIES
+    COMPILE_DEFINITIONS "BERM_SIM_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"")
+  target_link_libraries(berm_sim_study PRIVATE ${CMAKE_DL_LIBS})
   set_target_properties(berm_sim_study PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 endif()
@@ -130,6 +147,13 @@ add_executable(berm_sim_core_demo src/programs/core_demo.cpp)
 target_link_libraries(berm_sim_core_demo PRIVATE berm_sim_core)
 
 # -------------------------------------------------------------- bench ----
+# Built by `all` when berm_sim is the top-level project; in a catkin
+# workspace only on request (make bench_pile, or -DBERM_SIM_BENCH_IN_ALL=ON).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  option(BERM_SIM_BENCH_IN_ALL "Build the benchmark programs (bench/) with the default target" ON)
+else()
+  option(BERM_SIM_BENCH_IN_ALL "Build the benchmark programs (bench/) with the default target" OFF)
+endif()
 file(GLOB BERM_SIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${BERM_SIM_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -149,28 +173,116 @@ foreach(src ${BERM_SIM_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE berm_sim_core)
 endforeach()
+if(NOT BERM_SIM_BENCH_IN_ALL)
+  foreach(src ${BERM_SIM_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    if(TARGET ${name})
+      set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    endif()
+  endforeach()
+endif()
+
+# ------------------------------------------------------------- install ----
+# With catkin (catkin_make install, or make install in a catkin build): the
+# programs in lib/berm_sim/ (where roslaunch and catkin look for them), the
+# libraries and headers (what catkin_package() exports), and share/berm_sim/:
+# package.xml (catkin), LICENSE, launch/, config/ (with the rviz config),
+# urdf/, meshes/ and the chart scripts the command line runs. catkin installs
+# the messages and services itself. The installed programs and libraries find
+# each other through a relative RPATH, and the data in share/berm_sim through
+# ROS_PACKAGE_PATH (setup.bash) or, without it, beside the library
+# (src/study/package_files.cpp).
+if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
+  set(BERM_SIM_LIBRARIES berm_sim_core berm_sim_assets berm_sim_study berm_sim_render berm_sim_ros)
+  set_target_properties(${BERM_SIM_LIBRARIES} PROPERTIES INSTALL_RPATH "$ORIGIN")
+  set_target_properties(berm_sim berm_sim_node berm_sim_core_demo PROPERTIES INSTALL_RPATH "$ORIGIN/..")
+  install(TARGETS berm_sim berm_sim_node berm_sim_core_demo
+          RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(TARGETS ${BERM_SIM_LIBRARIES}
+          ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+          LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+          RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+  install(DIRECTORY include/berm_sim/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+  install(DIRECTORY launch config urdf meshes DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(FILES LICENSE DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  # Users' scripts in lib/berm_sim/ beside the programs; the two chart
+  # scripts also in share/berm_sim/scripts/, where `berm_sim sweep` and
+  # `berm_sim validate all` look for them (package://berm_sim/scripts/...).
+  catkin_install_python(PROGRAMS scripts/node_speed_sweep scripts/design_charts scripts/validation_charts
+                        DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  catkin_install_python(PROGRAMS scripts/design_charts scripts/validation_charts
+                        DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
+endif()
 
 # -------------------------------------------------------------- tests ----
-include(CTest)
-if(BUILD_TESTING)
+# With catkin, catkin's switch CATKIN_ENABLE_TESTING (catkin calls
+# enable_testing()); the test programs are built by catkin's `tests` target,
+# not by `all`, and `catkin_make run_tests` runs them (xunit results in
+# test_results/berm_sim/). Without catkin, CTest's BUILD_TESTING.
+# ctest runs each gtest case on its own (gtest_discover_tests).
+if(catkin_FOUND)
+  set(BERM_SIM_TESTING ${CATKIN_ENABLE_TESTING})
+else()
+  include(CTest)
+  set(BERM_SIM_TESTING ${BUILD_TESTING})
+endif()
+
+# A gtest program; with catkin also a run_tests target as catkin_add_gtest()
+# makes, but without catkin's second ctest entry for the whole program.
+function(berm_sim_add_gtest name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  if(NOT catkin_FOUND)
+    return()
+  endif()
+  set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_dependencies(tests ${name})
+  set(project run_tests_${PROJECT_NAME})
+  if(NOT TARGET ${project})
+    add_custom_target(${project})
+    add_custom_target(_${project})
+    add_dependencies(run_tests _${project})
+  endif()
+  if(NOT TARGET ${project}_gtest)
+    add_custom_target(${project}_gtest)
+    add_dependencies(${project} ${project}_gtest)
+    add_custom_target(_${project}_gtest)
+    add_dependencies(_${project} _${project}_gtest)
+  endif()
+  if(NOT TARGET clean_test_results_${PROJECT_NAME})
+    add_custom_target(clean_test_results_${PROJECT_NAME}
+      COMMAND ${PYTHON_EXECUTABLE} "${catkin_EXTRAS_DIR}/test/remove_test_results.py"
+              "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}" VERBATIM)
+  endif()
+  set(results ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/gtest-${name}.xml)
+  set(cmd ${CATKIN_ENV} ${PYTHON_EXECUTABLE} ${catkin_EXTRAS_DIR}/test/run_tests.py ${results}
+          "$<TARGET_FILE:${name}> --gtest_output=xml:${results}")
+  add_custom_target(${project}_gtest_${name} COMMAND ${cmd} VERBATIM)
+  add_dependencies(${project}_gtest_${name} ${name})
+  add_dependencies(${project}_gtest ${project}_gtest_${name})
+  add_custom_target(_${project}_gtest_${name} COMMAND ${cmd} VERBATIM)
+  add_dependencies(_${project}_gtest_${name} clean_test_results_${PROJECT_NAME} tests ${name})
+  add_dependencies(_${project}_gtest _${project}_gtest_${name})
+endfunction()
+
+if(BERM_SIM_TESTING)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB BERM_SIM_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_*.cpp)
-  add_executable(test_core ${BERM_SIM_CORE_TESTS})
-  target_link_libraries(test_core PRIVATE berm_sim_core GTest::gtest GTest::gtest_main)
+  berm_sim_add_gtest(test_core ${BERM_SIM_CORE_TESTS})
+  target_link_libraries(test_core PRIVATE berm_sim_core)
   target_compile_definitions(test_core PRIVATE
     BERM_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
   if(NOT BERM_SIM_CORE_ONLY)
     foreach(layer assets study render)
       file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/${layer}/test_*.cpp)
-      add_executable(test_${layer} ${tests})
-      target_link_libraries(test_${layer} PRIVATE berm_sim_${layer} GTest::gtest GTest::gtest_main)
+      berm_sim_add_gtest(test_${layer} ${tests})
+      target_link_libraries(test_${layer} PRIVATE berm_sim_${layer})
       target_compile_definitions(test_${layer} PRIVATE
         BERM_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
         BERM_SIM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-      gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     endforeach()
     # The ROS node under rostest (its own roscore); built by catkin's `tests` target.
     if(catkin_FOUND)
@@ -187,5 +299,11 @@ if(BUILD_TESTING)
     add_test(NAME cluster.slurm_sweep
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cluster/slurm_sweep.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(cluster.slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+    # The package as a ROS user gets it: a fresh catkin workspace, catkin_make
+    # install, roslaunch from the install space (skipped without catkin).
+    add_test(NAME install.catkin_workspace
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/install/catkin_workspace.sh
+                     ${CMAKE_CURRENT_SOURCE_DIR} $<BOOL:${catkin_FOUND}>)
+    set_tests_properties(install.catkin_workspace PROPERTIES TIMEOUT 1500 SKIP_RETURN_CODE 77)
   endif()
 endif()

@@ -32,8 +32,9 @@ core-demo: configure
 	$(USR) cmake --build $(BUILD) -j$(JOBS) --target berm_sim_core_demo
 	$(ROS) $(DEMO)
 
-# catkin's `tests` target builds the EXCLUDE_FROM_ALL executables of rostests;
-# add_rostest() registers each rostest with ctest, so ctest's summary comes last.
+# With catkin the test programs (gtest and rostest) are not part of `all`:
+# catkin's `tests` target builds them; ctest runs each test case on its own,
+# the rostests and the script tests (docs/workspace.md), its summary last.
 test: build
 	$(USR) if [ -f $(BUILD)/devel/setup.bash ]; then cmake --build $(BUILD) -j$(JOBS) --target tests; fi
 	$(ROS) ctest --test-dir $(BUILD) --output-on-failure --no-tests=error
