@@ -210,8 +210,8 @@ if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
   # `berm_sim validate all` look for them (package://berm_sim/scripts/...).
   catkin_install_python(PROGRAMS scripts/node_speed_sweep scripts/design_charts scripts/validation_charts
                         DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-  catkin_install_python(PROGRAMS scripts/design_charts scripts/validation_charts
-                        DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
+  install(PROGRAMS scripts/design_charts scripts/validation_charts
+          DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 endif()
 
 # -------------------------------------------------------------- tests ----
