@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/mesh_loader.h"
@@ -82,7 +83,66 @@ void checkTruckTorques(double drive, double brake) {
   if (!e.empty()) throw std::invalid_argument(e);
 }
 
+// Truck::build as a recipe: each step below adds one kind of thing to the
+// world, in the order the world ids (bodies, shapes, joints) have always
+// been handed out, so a built truck is the same bit for bit.
+struct Truck::Builder {
+  World& world;
+  const RobotModel& model;
+  const TruckConfig& config;
+  const TruckOptions& opt;
+  Truck t;
+  const TruckLoadState* load = nullptr;
+  std::size_t nl = 0;                  // links
+  std::vector<Pose> link_pose;         // link frames, zero configuration
+  std::vector<Pose> com_pose;          // link centres of mass (the bodies' frames)
+  std::vector<int> is_shaft;           // per link: a drivetrain shaft (truck.yaml shafts)
+  std::vector<double> tyre_radius;     // per link: its largest cylinder (0: none)
+  std::vector<JointInfo> joints;       // the URDF tree's joints, then the loop joints
+  std::map<std::string, const JointInfo*> by_name;
+
+  Builder(World& w, const RobotModel& m, const TruckConfig& c, const TruckOptions& o)
+      : world(w), model(m), config(c), opt(o), nl(m.links.size()) {}
+
+  void checkInputs();
+  void placeLinks();
+  void addBodies();
+  void recordLinkTree();
+  void addShapes();
+  void listJoints();
+  void addJoints();
+  void sortTyresByAxle();
+  void addCouplings();
+  void setDrivetrain();
+
+  std::uint32_t addJoint(const Joint& j, const std::string& name, TruckConstraintRole role, int removed);
+  int subtreeTyre(int link) const;
+  Shape collisionShape(const UrdfGeometry& g, std::size_t link, const Pose& to_body,
+                       std::map<std::string, std::shared_ptr<const TriMesh>>& meshes);
+  void addFixedJoint(const JointInfo& ji, Joint& j, const Pose& frame_world);
+  void addHingeJoint(const JointInfo& ji, Joint& j, const Pose& frame_world);
+  void addPrismaticJoint(const JointInfo& ji, Joint& j, const Pose& frame_world);
+  void addCoupling(const TruckCoupling& cp);
+};
+
 Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& config, const TruckOptions& opt) {
+  Builder b(world, model, config, opt);
+  b.checkInputs();
+  b.placeLinks();
+  b.addBodies();
+  b.recordLinkTree();
+  b.addShapes();
+  b.listJoints();
+  b.addJoints();
+  b.sortTyresByAxle();
+  b.addCouplings();
+  b.setDrivetrain();
+  b.t.setSpeed(world, opt.speed);
+  return std::move(b.t);
+}
+
+/// The yaml against the URDF, both torques, and the load state.
+void Truck::Builder::checkInputs() {
   checkTruckConfig(config, model);
   {
     // The yaml's torques are named by their keys; the options' are arguments.
@@ -90,27 +150,31 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     if (!e.empty()) throw AssetError(config.file, "drivetrain", e);
     checkTruckTorques(std::isnan(opt.drive_torque) ? 0.0 : opt.drive_torque, std::max(0.0, opt.brake_torque));
   }
-  Truck t;
-  const TruckLoadState* load = config.findLoadState(opt.load_state);
+  load = config.findLoadState(opt.load_state);
   if (!load) {
     std::string known;
     for (const auto& s : config.load_states) known += (known.empty() ? "" : ", ") + s.name;
     throw AssetError(config.file, "load_states", "no load state '" + opt.load_state + "' (known: " + known + ")");
   }
+}
 
-  // Link frames at the zero configuration: links are depth-first from the
-  // root and joints[i] is the parent joint of links[i + 1].
-  const std::size_t nl = model.links.size();
-  std::vector<Pose> link_pose(nl);
+/// Link frames at the zero configuration: links are depth-first from the
+/// root and joints[i] is the parent joint of links[i + 1].
+void Truck::Builder::placeLinks() {
+  link_pose.resize(nl);
   link_pose[0] = opt.placement;
   for (std::size_t i = 0; i < model.joints.size(); ++i) {
     const UrdfJoint& j = model.joints[i];
     link_pose[model.linkIndex(j.child)] = link_pose[model.linkIndex(j.parent)] * j.origin;
   }
+}
 
-  // Bodies.
-  std::vector<Pose> com_pose(nl);
-  std::vector<int> is_shaft(nl, 0);
+/// One body per link: a shaft (a single rotation, unit mass, the yaml's
+/// inertia, no gravity) or the link's inertial, with the load state's payload
+/// on its link.
+void Truck::Builder::addBodies() {
+  com_pose.resize(nl);
+  is_shaft.assign(nl, 0);
   t.links_.resize(nl);
   t.bodies_.resize(nl);
   for (std::size_t i = 0; i < nl; ++i) {
@@ -148,6 +212,11 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     t.bodies_[i] = world.addBody(b);
   }
   t.chassis_ = t.bodies_[0];
+}
+
+/// What the truck keeps of the link tree to place its links later: each
+/// link in its body's frame and in its parent link's.
+void Truck::Builder::recordLinkTree() {
   t.body_to_link_.resize(nl);
   t.link_parent_.assign(nl, -1);
   t.rel_to_parent_.resize(nl);
@@ -161,157 +230,185 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
     t.link_parent_[i] = parent;
     t.rel_to_parent_[i] = link_pose[static_cast<std::size_t>(parent)].inverse() * link_pose[i];
   }
+}
 
-  // Shapes.
+/// The links' collision geometry (shafts have none); each mesh file (and
+/// scale) is loaded once and shared.
+void Truck::Builder::addShapes() {
   std::map<std::string, std::shared_ptr<const TriMesh>> meshes;
-  std::vector<double> tyre_radius(nl, 0.0);
+  tyre_radius.assign(nl, 0.0);
   for (std::size_t i = 0; i < nl; ++i) {
     const UrdfLink& l = model.links[i];
     if (is_shaft[i]) continue;
     const Pose to_body = translation(-(com_pose[i].rot.conjugate() * (com_pose[i].pos - link_pose[i].pos)));
-    for (const UrdfGeometry& g : l.collisions) {
-      Shape s;
-      s.local = to_body * g.origin;
-      s.material = opt.steel_material;
-      s.group = opt.collision_group;
-      s.mask = ~opt.collision_group;
-      switch (g.kind) {
-        case UrdfGeometryKind::Cylinder:
-          s.type = ShapeType::Cylinder;
-          s.radius = g.radius;
-          s.half_height = 0.5 * g.length;
-          s.material = opt.tyre_material;
-          tyre_radius[i] = std::max(tyre_radius[i], g.radius);
-          break;
-        case UrdfGeometryKind::Box:
-          s.type = ShapeType::Box;
-          s.half_extents = 0.5 * g.size;
-          break;
-        case UrdfGeometryKind::Sphere:
-          s.type = ShapeType::Sphere;
-          s.radius = g.radius;
-          break;
-        case UrdfGeometryKind::Mesh: {
-          s.type = ShapeType::Mesh;
-          const std::string key = g.mesh_file + "|" + std::to_string(g.mesh_scale.x()) + "," +
-                                  std::to_string(g.mesh_scale.y()) + "," + std::to_string(g.mesh_scale.z());
-          auto it = meshes.find(key);
-          if (it == meshes.end()) {
-            it = meshes.emplace(key, std::make_shared<const TriMesh>(loadTriMesh(g.mesh_file, g.mesh_scale))).first;
-          }
-          s.mesh = it->second;
-          break;
-        }
+    for (const UrdfGeometry& g : l.collisions) world.addShape(t.bodies_[i], collisionShape(g, i, to_body, meshes));
+  }
+}
+
+/// One URDF collision element as a shape in its body's frame: cylinders are
+/// tyres (the tyre material; the link's tyre radius), the rest steel.
+Shape Truck::Builder::collisionShape(const UrdfGeometry& g, std::size_t link, const Pose& to_body,
+                                     std::map<std::string, std::shared_ptr<const TriMesh>>& meshes) {
+  Shape s;
+  s.local = to_body * g.origin;
+  s.material = opt.steel_material;
+  s.group = opt.collision_group;
+  s.mask = ~opt.collision_group;
+  switch (g.kind) {
+    case UrdfGeometryKind::Cylinder:
+      s.type = ShapeType::Cylinder;
+      s.radius = g.radius;
+      s.half_height = 0.5 * g.length;
+      s.material = opt.tyre_material;
+      tyre_radius[link] = std::max(tyre_radius[link], g.radius);
+      break;
+    case UrdfGeometryKind::Box:
+      s.type = ShapeType::Box;
+      s.half_extents = 0.5 * g.size;
+      break;
+    case UrdfGeometryKind::Sphere:
+      s.type = ShapeType::Sphere;
+      s.radius = g.radius;
+      break;
+    case UrdfGeometryKind::Mesh: {
+      s.type = ShapeType::Mesh;
+      const std::string key = g.mesh_file + "|" + std::to_string(g.mesh_scale.x()) + "," +
+                              std::to_string(g.mesh_scale.y()) + "," + std::to_string(g.mesh_scale.z());
+      auto it = meshes.find(key);
+      if (it == meshes.end()) {
+        it = meshes.emplace(key, std::make_shared<const TriMesh>(loadTriMesh(g.mesh_file, g.mesh_scale))).first;
       }
-      world.addShape(t.bodies_[i], s);
+      s.mesh = it->second;
+      break;
     }
   }
+  return s;
+}
 
-  // Joints: the URDF tree, then the loop joints.
-  std::vector<JointInfo> joints;
+/// The URDF tree's joints, then the loop joints, each with its link indices.
+void Truck::Builder::listJoints() {
   for (const UrdfJoint& j : model.joints) {
     joints.push_back({j.name, j, model.linkIndex(j.parent), model.linkIndex(j.child)});
   }
   for (const UrdfJoint& j : config.loop_joints) {
     joints.push_back({j.name, j, model.linkIndex(j.parent), model.linkIndex(j.child)});
   }
-  std::map<std::string, const JointInfo*> by_name;
-  std::vector<Vec3> joint_axis_world;
   for (const JointInfo& ji : joints) by_name[ji.name] = &ji;
+}
 
-  auto add = [&](const Joint& j, const std::string& name, TruckConstraintRole role, int removed) {
-    const std::uint32_t id = world.addJoint(j);
-    t.joint_names_.emplace_back(name, id);
-    t.roles_.emplace_back(role, removed);
-    return id;
-  };
-  // Wheels: hinges whose child chain of fixed joints carries a cylinder; the
-  // tyre is the link with the largest cylinder in that chain (the hub has a
-  // smaller one of its own).
-  auto subtreeTyre = [&](int link) {
-    int best = -1;
-    for (int k = link; k >= 0;) {
-      if (tyre_radius[k] > 0.0 && (best < 0 || tyre_radius[k] > tyre_radius[best])) best = k;
-      int next = -1;
-      for (const std::string& cj : model.links[k].child_joints) {
-        const UrdfJoint& c = model.joint(cj);
-        if (c.type == UrdfJointType::Fixed) next = model.linkIndex(c.child);
-      }
-      k = next;
+std::uint32_t Truck::Builder::addJoint(const Joint& j, const std::string& name, TruckConstraintRole role, int removed) {
+  const std::uint32_t id = world.addJoint(j);
+  t.joint_names_.emplace_back(name, id);
+  t.roles_.emplace_back(role, removed);
+  return id;
+}
+
+/// Wheels: hinges whose child chain of fixed joints carries a cylinder; the
+/// tyre is the link with the largest cylinder in that chain (the hub has a
+/// smaller one of its own). -1 if there is none.
+int Truck::Builder::subtreeTyre(int link) const {
+  int best = -1;
+  for (int k = link; k >= 0;) {
+    if (tyre_radius[k] > 0.0 && (best < 0 || tyre_radius[k] > tyre_radius[best])) best = k;
+    int next = -1;
+    for (const std::string& cj : model.links[k].child_joints) {
+      const UrdfJoint& c = model.joint(cj);
+      if (c.type == UrdfJointType::Fixed) next = model.linkIndex(c.child);
     }
-    return best;
-  };
+    k = next;
+  }
+  return best;
+}
 
+/// Every joint but those of a shaft (a shaft's rotation is its only DoF),
+/// by its URDF type.
+void Truck::Builder::addJoints() {
   for (const JointInfo& ji : joints) {
     const UrdfJoint& u = ji.urdf;
     const int p = ji.parent, c = ji.child;
-    if (is_shaft[c]) continue;  // a shaft's rotation is its only DoF
+    if (is_shaft[c]) continue;
     const Pose frame_world = link_pose[p] * u.origin;
     Joint j;
     j.name = ji.name;
     j.body_a = t.bodies_[p];
     j.body_b = t.bodies_[c];
-    const std::string where = "joint '" + ji.name + "'";
-    const std::string parent_name = model.links[p].name, child_name = model.links[c].name;
     switch (u.type) {
-      case UrdfJointType::Fixed: {
-        j.frame_a = com_pose[p].inverse() * frame_world;
-        j.frame_b = com_pose[c].inverse() * frame_world;
-        if (const TruckCompliantJoint* cj = config.findCompliant(ji.name)) {
-          j.type = JointType::CompliantLock;
-          for (int k = 0; k < 6; ++k) j.elasticity[k] = Elasticity{cj->stiffness[k], cj->damping[k]};
-          add(j, ji.name, TruckConstraintRole::TyreHub, 6);
-        } else {
-          j.type = JointType::Lock;
-          add(j, ji.name, TruckConstraintRole::BodyLock, 6);
-        }
+      case UrdfJointType::Fixed:
+        addFixedJoint(ji, j, frame_world);
         break;
-      }
       case UrdfJointType::Continuous:
-      case UrdfJointType::Revolute: {
-        setAxisFrames(j, frame_world, u, com_pose[p], com_pose[c]);
-        j.type = JointType::Hinge;
-        const int tyre = subtreeTyre(c);
-        const double brake = opt.brake_torque >= 0.0 ? opt.brake_torque : config.brake_torque;
-        // A brake is a hinge motor holding zero speed up to its torque.
-        if (tyre >= 0 && brake > 0.0) {
-          j.motor.enabled = true;
-          j.motor.target_speed = 0.0;
-          j.motor.max_force = brake / 6.0;  // shared by the six wheels
-        }
-        const std::uint32_t id = add(j, ji.name, TruckConstraintRole::WheelAxle, 5);
-        if (tyre >= 0) {
-          t.wheels_.push_back({id, t.bodies_[c], t.bodies_[tyre], tyre_radius[tyre]});
-        }
+      case UrdfJointType::Revolute:
+        addHingeJoint(ji, j, frame_world);
         break;
-      }
-      case UrdfJointType::Prismatic: {
-        setAxisFrames(j, frame_world, u, com_pose[p], com_pose[c]);
-        j.type = JointType::Prismatic;
-        const TruckSpring* sp = config.findSpring(ji.name);
-        // Table 3 counts prismatic + lock 1D as 4 + 1 DoF removed.
-        add(j, ji.name, sp ? TruckConstraintRole::Suspension : TruckConstraintRole::Other, sp ? 4 : 5);
-        if (sp) {
-          Joint s = j;
-          s.name = ji.name + "/spring";
-          s.type = JointType::Lock1D;
-          s.limit = JointLimit{};
-          s.spring = Elasticity{sp->stiffness, sp->damping};
-          // Force on the child along +axis: -k (d - rest) = -(preload + k d).
-          s.rest_length = -sp->preload / sp->stiffness;
-          add(s, s.name, TruckConstraintRole::Suspension, 1);
-        }
+      case UrdfJointType::Prismatic:
+        addPrismaticJoint(ji, j, frame_world);
         break;
-      }
       case UrdfJointType::Floating:
       case UrdfJointType::Planar:
-        throw AssetError(model.source, where, std::string("joint type '") + toString(u.type) +
-                                                  "' is not supported for the truck (" + parent_name + " -> " +
-                                                  child_name + ")");
+        throw AssetError(model.source, "joint '" + ji.name + "'",
+                         std::string("joint type '") + toString(u.type) + "' is not supported for the truck (" +
+                             model.links[p].name + " -> " + model.links[c].name + ")");
     }
   }
+}
 
-  // Tyres by axle: front of the mean tyre position along the chassis x.
+/// A fixed joint: a compliant lock where truck.yaml gives it stiffness (the
+/// tyre mounts), else a rigid lock.
+void Truck::Builder::addFixedJoint(const JointInfo& ji, Joint& j, const Pose& frame_world) {
+  j.frame_a = com_pose[ji.parent].inverse() * frame_world;
+  j.frame_b = com_pose[ji.child].inverse() * frame_world;
+  if (const TruckCompliantJoint* cj = config.findCompliant(ji.name)) {
+    j.type = JointType::CompliantLock;
+    for (int k = 0; k < 6; ++k) j.elasticity[k] = Elasticity{cj->stiffness[k], cj->damping[k]};
+    addJoint(j, ji.name, TruckConstraintRole::TyreHub, 6);
+  } else {
+    j.type = JointType::Lock;
+    addJoint(j, ji.name, TruckConstraintRole::BodyLock, 6);
+  }
+}
+
+/// A hinge; a wheel axle (a tyre in its fixed chain) also gets the brake
+/// and becomes one of the truck's wheels.
+void Truck::Builder::addHingeJoint(const JointInfo& ji, Joint& j, const Pose& frame_world) {
+  const int c = ji.child;
+  setAxisFrames(j, frame_world, ji.urdf, com_pose[ji.parent], com_pose[c]);
+  j.type = JointType::Hinge;
+  const int tyre = subtreeTyre(c);
+  const double brake = opt.brake_torque >= 0.0 ? opt.brake_torque : config.brake_torque;
+  // A brake is a hinge motor holding zero speed up to its torque.
+  if (tyre >= 0 && brake > 0.0) {
+    j.motor.enabled = true;
+    j.motor.target_speed = 0.0;
+    j.motor.max_force = brake / 6.0;  // shared by the six wheels
+  }
+  const std::uint32_t id = addJoint(j, ji.name, TruckConstraintRole::WheelAxle, 5);
+  if (tyre >= 0) {
+    t.wheels_.push_back({id, t.bodies_[c], t.bodies_[tyre], tyre_radius[tyre]});
+  }
+}
+
+/// A prismatic joint; a suspension strut (truck.yaml springs) also gets its
+/// spring as a 1D lock along the axis.
+void Truck::Builder::addPrismaticJoint(const JointInfo& ji, Joint& j, const Pose& frame_world) {
+  setAxisFrames(j, frame_world, ji.urdf, com_pose[ji.parent], com_pose[ji.child]);
+  j.type = JointType::Prismatic;
+  const TruckSpring* sp = config.findSpring(ji.name);
+  // Table 3 counts prismatic + lock 1D as 4 + 1 DoF removed.
+  addJoint(j, ji.name, sp ? TruckConstraintRole::Suspension : TruckConstraintRole::Other, sp ? 4 : 5);
+  if (sp) {
+    Joint s = j;
+    s.name = ji.name + "/spring";
+    s.type = JointType::Lock1D;
+    s.limit = JointLimit{};
+    s.spring = Elasticity{sp->stiffness, sp->damping};
+    // Force on the child along +axis: -k (d - rest) = -(preload + k d).
+    s.rest_length = -sp->preload / sp->stiffness;
+    addJoint(s, s.name, TruckConstraintRole::Suspension, 1);
+  }
+}
+
+/// Tyres by axle: front of the mean tyre position along the chassis x.
+void Truck::Builder::sortTyresByAxle() {
   std::vector<std::pair<double, std::uint32_t>> tyres;
   for (const Wheel& wh : t.wheels_) {
     const int li = static_cast<int>(std::find(t.bodies_.begin(), t.bodies_.end(), wh.tyre) - t.bodies_.begin());
@@ -320,48 +417,58 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   double mean_x = 0.0;
   for (const auto& ty : tyres) mean_x += ty.first / tyres.size();
   for (const auto& ty : tyres) (ty.first > mean_x ? t.front_tyres_ : t.rear_tyres_).push_back(ty.second);
+}
 
-  // Couplings: sum_i ratio_i qdot_i with qdot of joint (P -> C) about axis a
-  // = (w_C - w_P) . a; terms on the same body merge into one axis.
-  const bool engaged_override = opt.gear_engaged >= 0;
-  for (const TruckCoupling& cp : config.couplings) {
-    std::vector<std::pair<std::uint32_t, Vec3>> acc;  // body, world axis * coefficient
-    auto accumulate = [&](std::uint32_t body, const Vec3& v) {
-      for (auto& a : acc) {
-        if (a.first == body) {
-          a.second += v;
-          return;
-        }
+void Truck::Builder::addCouplings() {
+  for (const TruckCoupling& cp : config.couplings) addCoupling(cp);
+}
+
+/// A drivetrain coupling as a velocity coupling: sum_i ratio_i qdot_i with
+/// qdot of joint (P -> C) about axis a = (w_C - w_P) . a; terms on the same
+/// body merge into one axis. Engaged (rigid) or not as the yaml says, the
+/// gear box as the options say when they do.
+void Truck::Builder::addCoupling(const TruckCoupling& cp) {
+  std::vector<std::pair<std::uint32_t, Vec3>> acc;  // body, world axis * coefficient
+  auto accumulate = [&](std::uint32_t body, const Vec3& v) {
+    for (auto& a : acc) {
+      if (a.first == body) {
+        a.second += v;
+        return;
       }
-      acc.emplace_back(body, v);
-    };
-    for (const TruckCouplingTerm& term : cp.terms) {
-      const JointInfo& ji = *by_name.at(term.joint);
-      const Vec3 axis_world = (link_pose[ji.parent] * ji.urdf.origin).rot * ji.urdf.axis.normalized();
-      accumulate(t.bodies_[ji.child], term.ratio * axis_world);
-      accumulate(t.bodies_[ji.parent], -term.ratio * axis_world);
     }
-    Joint j;
-    j.name = cp.name;
-    j.type = JointType::VelocityCoupling;
-    for (const auto& a : acc) {
-      const double n = a.second.norm();
-      if (n < 1e-12) continue;  // cancelled (e.g. both shafts turn in the chassis)
-      const Body& b = world.body(a.first);
-      j.terms.push_back({a.first, b.pose.rot.conjugate() * (a.second / n), n});
-    }
-    if (j.terms.size() < 2 || j.terms.size() > static_cast<std::size_t>(kMaxCouplingTerms)) {
-      throw AssetError(config.file, "couplings." + cp.name,
-                       "the coupling acts on " + std::to_string(j.terms.size()) + " bodies (2 to " +
-                           std::to_string(kMaxCouplingTerms) + " supported)");
-    }
-    j.body_a = j.terms[0].body;
-    j.body_b = j.terms[1].body;
-    const bool engaged = engaged_override && cp.name == "gear_box" ? opt.gear_engaged == 1 : cp.engaged;
-    j.max_torque = engaged ? kInfinity : 0.0;
-    add(j, cp.name, TruckConstraintRole::Coupling, 1);
+    acc.emplace_back(body, v);
+  };
+  for (const TruckCouplingTerm& term : cp.terms) {
+    const JointInfo& ji = *by_name.at(term.joint);
+    const Vec3 axis_world = (link_pose[ji.parent] * ji.urdf.origin).rot * ji.urdf.axis.normalized();
+    accumulate(t.bodies_[ji.child], term.ratio * axis_world);
+    accumulate(t.bodies_[ji.parent], -term.ratio * axis_world);
   }
+  Joint j;
+  j.name = cp.name;
+  j.type = JointType::VelocityCoupling;
+  for (const auto& a : acc) {
+    const double n = a.second.norm();
+    if (n < 1e-12) continue;  // cancelled (e.g. both shafts turn in the chassis)
+    const Body& b = world.body(a.first);
+    j.terms.push_back({a.first, b.pose.rot.conjugate() * (a.second / n), n});
+  }
+  if (j.terms.size() < 2 || j.terms.size() > static_cast<std::size_t>(kMaxCouplingTerms)) {
+    throw AssetError(config.file, "couplings." + cp.name,
+                     "the coupling acts on " + std::to_string(j.terms.size()) + " bodies (2 to " +
+                         std::to_string(kMaxCouplingTerms) + " supported)");
+  }
+  j.body_a = j.terms[0].body;
+  j.body_b = j.terms[1].body;
+  const bool engaged_override = opt.gear_engaged >= 0;
+  const bool engaged = engaged_override && cp.name == "gear_box" ? opt.gear_engaged == 1 : cp.engaged;
+  j.max_torque = engaged ? kInfinity : 0.0;
+  addJoint(j, cp.name, TruckConstraintRole::Coupling, 1);
+}
 
+/// The brake and drive torques (options over the yaml), the engine shaft
+/// and the gear box's state as built.
+void Truck::Builder::setDrivetrain() {
   t.shaft_links_ = is_shaft;
   t.brake_torque_ = opt.brake_torque >= 0.0 ? opt.brake_torque : config.brake_torque;
   t.drive_torque_ = std::isnan(opt.drive_torque) ? config.drive_torque : opt.drive_torque;
@@ -374,8 +481,6 @@ Truck Truck::build(World& world, const RobotModel& model, const TruckConfig& con
   for (const auto& jn : t.joint_names_) {
     if (jn.first == "gear_box") t.gear_engaged_ = world.joints()[jn.second].max_torque != 0.0;
   }
-  t.setSpeed(world, opt.speed);
-  return t;
 }
 
 void Truck::setSpeed(World& world, double speed) const {

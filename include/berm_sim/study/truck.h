@@ -147,6 +147,9 @@ class Truck {
   void setGearEngaged(World& w, bool engaged);
 
  private:
+  /// The steps of build() (truck.cpp).
+  struct Builder;
+
   /// Sets each shaft that an engaged coupling ties to known speeds (the
   /// wheels, then shaft by shaft) to the speed the coupling imposes.
   void matchShaftSpeeds(World& w) const;
