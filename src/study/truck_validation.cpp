@@ -247,23 +247,18 @@ double bodiesComVz(const World& w, const std::vector<std::uint32_t>& bodies) {
   return p / m;
 }
 
-}  // namespace
+/// The truck's sprung mass (chassis and dump body) and its tyres by name.
+const std::vector<std::string> kBounceTyres = {"front_left",      "front_right",      "rear_left_outer",
+                                               "rear_left_inner", "rear_right_inner", "rear_right_outer"};
 
-BounceResult runBounceTest(const BounceOptions& o) {
-  TruckScene sc = makeScene(o.config_file, o.state, o.h, o.threads);
-  World& w = *sc.world;
-  const Truck& tr = sc.truck;
-  BounceResult r;
-  r.state = o.state;
-
-  const std::vector<std::uint32_t> sprung = {tr.body("chassis"), tr.body("dump_body")};
-  const std::vector<std::string> tyres = {"front_left",      "front_right",      "rear_left_outer",
-                                          "rear_left_inner", "rear_right_inner", "rear_right_outer"};
-
-  // Settle; the rest height and pitch are averaged over the last 0.5 s.
+/// Settles the truck; the rest height of the sprung centre of mass and the
+/// chassis pitch are averaged over the last 0.5 s.
+void settleAtRest(World& w, const Truck& tr, const std::vector<std::uint32_t>& sprung, const BounceOptions& o,
+                  double& z_rest, double& pitch_rest) {
   const int settle = static_cast<int>(std::lround(o.settle_s / o.h));
   const int avg = std::min(settle, std::max(1, static_cast<int>(std::lround(0.5 / o.h))));
-  double z_rest = 0.0, pitch_rest = 0.0;
+  z_rest = 0.0;
+  pitch_rest = 0.0;
   for (int i = 0; i < settle; ++i) {
     w.step();
     if (i >= settle - avg) {
@@ -271,9 +266,22 @@ BounceResult runBounceTest(const BounceOptions& o) {
       pitch_rest += chassisPitch(w, tr) / avg;
     }
   }
-  r.rest_height_m = z_rest;
+}
 
-  // --- Analytic references, from the world as built and settled. ---
+/// The suspension as the analytic references see it, from the world as
+/// built and settled: the sprung mass m, its pitch inertia I, the strut arms
+/// a (front) and b (rear) about its centre of mass, the strut and tyre
+/// elements, and the axle rates (struts in series with their tyres).
+struct SuspensionModel {
+  Elasticity sf, sr, tf, trr;  // front strut, rear strut, front tyre, rear tyre (radial)
+  double kF = 0.0, kR = 0.0;   // axle totals [N/m]
+  double m = 0.0, I = 0.0, a = 0.0, b = 0.0;
+};
+
+/// The sprung mass and inertia, arms and rates (in r too) and the 1-DoF
+/// heave and pitch frequencies.
+SuspensionModel suspensionModel(const World& w, const Truck& tr, const std::vector<std::uint32_t>& sprung,
+                                BounceResult& r) {
   const Vec3 com = bodiesCom(w, sprung, &r.sprung_mass_kg);
   const Body& chassis = w.body(tr.chassis());
   const Vec3 xc = chassis.pose.rot * Vec3::UnitX();
@@ -291,20 +299,30 @@ BounceResult runBounceTest(const BounceOptions& o) {
   };
   r.front_arm_m = 0.5 * (anchorArm("front_suspension_left") + anchorArm("front_suspension_right"));
   r.rear_arm_m = -0.5 * (anchorArm("rear_suspension_left") + anchorArm("rear_suspension_right"));
-  const Elasticity sf = w.joints()[tr.joint("front_suspension_left/spring")].spring;
-  const Elasticity sr = w.joints()[tr.joint("rear_suspension_left/spring")].spring;
-  const Elasticity tf = w.joints()[tr.joint("tyre_mount_front_left")].elasticity[2];  // radial, vertical at rest
-  const Elasticity trr = w.joints()[tr.joint("tyre_mount_rear_left_outer")].elasticity[2];
-  r.k_front_corner = sf.stiffness * tf.stiffness / (sf.stiffness + tf.stiffness);
-  r.k_rear_side = sr.stiffness * 2.0 * trr.stiffness / (sr.stiffness + 2.0 * trr.stiffness);
-  const double kF = 2.0 * r.k_front_corner, kR = 2.0 * r.k_rear_side;  // axle totals
-  r.k_total = kF + kR;
-  const double m = r.sprung_mass_kg, I = r.pitch_inertia_kgm2, a = r.front_arm_m, b = r.rear_arm_m;
-  r.f_heave_1dof_hz = std::sqrt(r.k_total / m) / (2.0 * M_PI);
-  r.f_pitch_1dof_hz = std::sqrt((kF * a * a + kR * b * b) / I) / (2.0 * M_PI);
+  SuspensionModel s;
+  s.sf = w.joints()[tr.joint("front_suspension_left/spring")].spring;
+  s.sr = w.joints()[tr.joint("rear_suspension_left/spring")].spring;
+  s.tf = w.joints()[tr.joint("tyre_mount_front_left")].elasticity[2];  // radial, vertical at rest
+  s.trr = w.joints()[tr.joint("tyre_mount_rear_left_outer")].elasticity[2];
+  r.k_front_corner = s.sf.stiffness * s.tf.stiffness / (s.sf.stiffness + s.tf.stiffness);
+  r.k_rear_side = s.sr.stiffness * 2.0 * s.trr.stiffness / (s.sr.stiffness + 2.0 * s.trr.stiffness);
+  s.kF = 2.0 * r.k_front_corner;
+  s.kR = 2.0 * r.k_rear_side;
+  r.k_total = s.kF + s.kR;
+  s.m = r.sprung_mass_kg;
+  s.I = r.pitch_inertia_kgm2;
+  s.a = r.front_arm_m;
+  s.b = r.rear_arm_m;
+  r.f_heave_1dof_hz = std::sqrt(r.k_total / s.m) / (2.0 * M_PI);
+  r.f_pitch_1dof_hz = std::sqrt((s.kF * s.a * s.a + s.kR * s.b * s.b) / s.I) / (2.0 * M_PI);
+  return s;
+}
 
-  // 2-DoF heave z (sprung COM, up) and pitch theta (about +y, nose down):
-  // front springs compress with z - a theta, rear ones with z + b theta.
+/// 2-DoF heave z (sprung COM, up) and pitch theta (about +y, nose down):
+/// front springs compress with z - a theta, rear ones with z + b theta.
+/// Returns the M-normalised mode shapes (columns, ascending frequency).
+Eigen::Matrix2d heavePitchModes(const SuspensionModel& s, BounceResult& r) {
+  const double kF = s.kF, kR = s.kR, m = s.m, I = s.I, a = s.a, b = s.b;
   Eigen::Matrix2d K2, M2;
   K2 << kF + kR, -(kF * a - kR * b), -(kF * a - kR * b), kF * a * a + kR * b * b;
   M2 << m, 0.0, 0.0, I;
@@ -318,68 +336,93 @@ BounceResult runBounceTest(const BounceOptions& o) {
     r.mode_heave_share[k] = m * phi(0, k) * phi(0, k) / std::sqrt(es2.eigenvalues()[k]);
     share_sum += r.mode_heave_share[k];
   }
-  for (double& s : r.mode_heave_share) s /= share_sum;
+  for (double& sh : r.mode_heave_share) sh /= share_sum;
   r.heave_mode = r.mode_heave_share[1] > r.mode_heave_share[0] ? 1 : 0;
   r.f_heave_2dof_hz = r.f_mode_hz[r.heave_mode];
+  return phi;
+}
 
-  // 4-DoF: plus the masses between strut and tyre spring (front: kingpin +
-  // hub per side; rear: bogie + four hubs); the tyres rest on the terrain.
-  {
-    double muf = 0.0, mur = w.body(tr.body("rear_bogie")).mass;
-    for (const char* side : {"left", "right"}) {
-      muf += w.body(tr.body(std::string("kingpin_") + side)).mass + w.body(tr.body(std::string("hub_front_") + side)).mass;
-    }
-    for (const std::string& ty : tyres) {
-      if (ty.rfind("rear", 0) == 0) mur += w.body(tr.body("hub_" + ty)).mass;
-    }
-    Eigen::Matrix4d K4 = Eigen::Matrix4d::Zero(), C4 = Eigen::Matrix4d::Zero(), M4 = Eigen::Matrix4d::Zero();
-    M4.diagonal() << m, I, muf, mur;
-    auto element = [&K4, &C4](const Elasticity& e, double n, const Eigen::Vector4d& d) {
-      K4 += n * e.stiffness * d * d.transpose();
-      C4 += n * e.damping * d * d.transpose();
-    };
-    element(sf, 2.0, Eigen::Vector4d(1.0, -a, -1.0, 0.0));   // front struts
-    element(tf, 2.0, Eigen::Vector4d(0.0, 0.0, 1.0, 0.0));   // front tyres
-    element(sr, 2.0, Eigen::Vector4d(1.0, b, 0.0, -1.0));    // rear struts
-    element(trr, 4.0, Eigen::Vector4d(0.0, 0.0, 0.0, 1.0));  // rear tyres
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix4d> es4(K4, M4);
-    // The heave-dominated one of the two low modes (same criterion as above).
-    double best = -1.0;
-    for (int k = 0; k < 2; ++k) {
-      const double s = m * std::pow(es4.eigenvectors()(0, k), 2) / std::sqrt(es4.eigenvalues()[k]);
-      if (s > best) {
-        best = s;
-        r.f_heave_4dof_hz = std::sqrt(es4.eigenvalues()[k]) / (2.0 * M_PI);
-      }
-    }
-    // Damped: x' = A x with A = [0 1; -M^-1 K  -M^-1 C]; the damped heave
-    // mode is the eigenvalue whose frequency lies nearest the undamped one.
-    Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
-    const Eigen::Matrix4d Minv = M4.inverse();
-    A.topRightCorner<4, 4>() = Eigen::Matrix4d::Identity();
-    A.bottomLeftCorner<4, 4>() = -Minv * K4;
-    A.bottomRightCorner<4, 4>() = -Minv * C4;
-    Eigen::EigenSolver<Eigen::Matrix<double, 8, 8>> esd(A);
-    const double w_heave = 2.0 * M_PI * r.f_heave_4dof_hz;
-    double nearest = kInfinity;
-    for (int k = 0; k < 8; ++k) {
-      const std::complex<double> lam = esd.eigenvalues()[k];
-      if (lam.imag() <= 0.0 || std::abs(lam.imag() - w_heave) >= nearest) continue;
-      nearest = std::abs(lam.imag() - w_heave);
-      r.f_heave_4dof_damped_hz = lam.imag() / (2.0 * M_PI);
-      r.damping_ratio_estimate = -lam.real() / std::abs(lam);
+/// The 4-DoF model's matrices: heave, pitch, and the masses between strut and
+/// tyre spring (front: kingpin + hub per side; rear: bogie + four hubs); the
+/// tyres rest on the terrain.
+struct FourDofModel {
+  Eigen::Matrix4d K = Eigen::Matrix4d::Zero(), C = Eigen::Matrix4d::Zero(), M = Eigen::Matrix4d::Zero();
+};
+
+FourDofModel fourDofModel(const World& w, const Truck& tr, const SuspensionModel& s) {
+  double muf = 0.0, mur = w.body(tr.body("rear_bogie")).mass;
+  for (const char* side : {"left", "right"}) {
+    muf += w.body(tr.body(std::string("kingpin_") + side)).mass + w.body(tr.body(std::string("hub_front_") + side)).mass;
+  }
+  for (const std::string& ty : kBounceTyres) {
+    if (ty.rfind("rear", 0) == 0) mur += w.body(tr.body("hub_" + ty)).mass;
+  }
+  FourDofModel f;
+  f.M.diagonal() << s.m, s.I, muf, mur;
+  auto element = [&f](const Elasticity& e, double n, const Eigen::Vector4d& d) {
+    f.K += n * e.stiffness * d * d.transpose();
+    f.C += n * e.damping * d * d.transpose();
+  };
+  element(s.sf, 2.0, Eigen::Vector4d(1.0, -s.a, -1.0, 0.0));  // front struts
+  element(s.tf, 2.0, Eigen::Vector4d(0.0, 0.0, 1.0, 0.0));    // front tyres
+  element(s.sr, 2.0, Eigen::Vector4d(1.0, s.b, 0.0, -1.0));   // rear struts
+  element(s.trr, 4.0, Eigen::Vector4d(0.0, 0.0, 0.0, 1.0));   // rear tyres
+  return f;
+}
+
+/// The heave-dominated one of the 4-DoF model's two low modes (the same
+/// criterion as heavePitchModes'), undamped.
+void fourDofHeave(const FourDofModel& f, double m, BounceResult& r) {
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix4d> es4(f.K, f.M);
+  double best = -1.0;
+  for (int k = 0; k < 2; ++k) {
+    const double sh = m * std::pow(es4.eigenvectors()(0, k), 2) / std::sqrt(es4.eigenvalues()[k]);
+    if (sh > best) {
+      best = sh;
+      r.f_heave_4dof_hz = std::sqrt(es4.eigenvalues()[k]) / (2.0 * M_PI);
     }
   }
+}
 
-  // --- Lift rigidly and release at rest. ---
+/// Damped: x' = A x with A = [0 1; -M^-1 K  -M^-1 C]; the damped heave mode
+/// is the eigenvalue whose frequency lies nearest the undamped one.
+void fourDofDampedHeave(const FourDofModel& f, BounceResult& r) {
+  Eigen::Matrix<double, 8, 8> A = Eigen::Matrix<double, 8, 8>::Zero();
+  const Eigen::Matrix4d Minv = f.M.inverse();
+  A.topRightCorner<4, 4>() = Eigen::Matrix4d::Identity();
+  A.bottomLeftCorner<4, 4>() = -Minv * f.K;
+  A.bottomRightCorner<4, 4>() = -Minv * f.C;
+  Eigen::EigenSolver<Eigen::Matrix<double, 8, 8>> esd(A);
+  const double w_heave = 2.0 * M_PI * r.f_heave_4dof_hz;
+  double nearest = kInfinity;
+  for (int k = 0; k < 8; ++k) {
+    const std::complex<double> lam = esd.eigenvalues()[k];
+    if (lam.imag() <= 0.0 || std::abs(lam.imag() - w_heave) >= nearest) continue;
+    nearest = std::abs(lam.imag() - w_heave);
+    r.f_heave_4dof_damped_hz = lam.imag() / (2.0 * M_PI);
+    r.damping_ratio_estimate = -lam.real() / std::abs(lam);
+  }
+}
+
+/// Lifts the truck rigidly by `height` (the shafts have no position) and
+/// stops every body.
+void liftAtRest(World& w, const Truck& tr, double height) {
   for (std::uint32_t b : tr.bodies()) {
     Body& bd = w.body(b);
-    if (!bd.shaft) bd.pose.pos.z() += o.drop_height;
+    if (!bd.shaft) bd.pose.pos.z() += height;
     bd.v = Vec3::Zero();
     bd.w = Vec3::Zero();
   }
+}
+
+/// Releases the lifted truck and records every step: the sprung COM height
+/// and chassis pitch against their rest (in r), the landing, the airborne
+/// window, the largest drop and rebound, and the final height. Returns the
+/// chassis COM height against its rest, per step.
+std::vector<double> recordDrop(World& w, const Truck& tr, const std::vector<std::uint32_t>& sprung,
+                               const BounceOptions& o, double z_rest, double pitch_rest, BounceResult& r) {
   std::vector<std::uint32_t> tyre_bodies;
-  for (const std::string& ty : tyres) tyre_bodies.push_back(tr.body("tyre_" + ty));
+  for (const std::string& ty : kBounceTyres) tyre_bodies.push_back(tr.body("tyre_" + ty));
   const int steps = static_cast<int>(std::lround(o.record_s / o.h));
   std::vector<double> zc;  // chassis COM height - its rest
   const double zc_rest = w.body(tr.chassis()).pose.pos.z() - o.drop_height;
@@ -421,8 +464,15 @@ BounceResult runBounceTest(const BounceOptions& o) {
   }
   const int last = std::min(steps, std::max(1, static_cast<int>(std::lround(0.5 / o.h))));
   for (int i = steps - last; i < steps; ++i) r.final_height_m += (r.z[i] + z_rest) / last;
+  return zc;
+}
 
-  // --- Frequencies in the linear window: every tyre on the ground. ---
+/// Frequencies in the linear window (every tyre on the ground): zero
+/// crossings of the sprung and the chassis COM heights and of the 2-DoF
+/// modal coordinates q = phi^T M x; the damping ratio from the log
+/// decrement of the peaks.
+void measureFrequencies(const std::vector<double>& zc, const Eigen::Matrix2d& phi, const SuspensionModel& s,
+                        BounceResult& r) {
   const double t0 = r.airborne_until_s;
   std::vector<double> peaks;
   r.f_measured_hz = signalFrequency(r.t, r.z, t0, 0.01, &r.crossings, &peaks);
@@ -436,12 +486,38 @@ BounceResult runBounceTest(const BounceOptions& o) {
     const double delta = -2.0 * fitLine(k, lp, nullptr, nullptr);  // log decrement per cycle
     r.damping_ratio_measured = delta / std::sqrt(4.0 * M_PI * M_PI + delta * delta);
   }
-  // Modal coordinates q = phi^T M x of the 2-DoF model.
   for (int mode = 0; mode < 2; ++mode) {
     std::vector<double> q(r.t.size());
-    for (std::size_t i = 0; i < q.size(); ++i) q[i] = phi(0, mode) * m * r.z[i] + phi(1, mode) * I * r.pitch[i];
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = phi(0, mode) * s.m * r.z[i] + phi(1, mode) * s.I * r.pitch[i];
     r.f_measured_modal_hz[mode] = signalFrequency(r.t, q, t0, 0.01);
   }
+}
+
+}  // namespace
+
+BounceResult runBounceTest(const BounceOptions& o) {
+  TruckScene sc = makeScene(o.config_file, o.state, o.h, o.threads);
+  World& w = *sc.world;
+  const Truck& tr = sc.truck;
+  BounceResult r;
+  r.state = o.state;
+  const std::vector<std::uint32_t> sprung = {tr.body("chassis"), tr.body("dump_body")};
+
+  double z_rest = 0.0, pitch_rest = 0.0;
+  settleAtRest(w, tr, sprung, o, z_rest, pitch_rest);
+  r.rest_height_m = z_rest;
+
+  // Analytic references.
+  const SuspensionModel s = suspensionModel(w, tr, sprung, r);
+  const Eigen::Matrix2d phi = heavePitchModes(s, r);
+  const FourDofModel four = fourDofModel(w, tr, s);
+  fourDofHeave(four, s.m, r);
+  fourDofDampedHeave(four, r);
+
+  // Lift rigidly, release at rest, and measure.
+  liftAtRest(w, tr, o.drop_height);
+  const std::vector<double> zc = recordDrop(w, tr, sprung, o, z_rest, pitch_rest, r);
+  measureFrequencies(zc, phi, s, r);
   return r;
 }
 
