@@ -314,28 +314,34 @@ bool triangleHasVertex(const std::uint32_t* tri, std::uint32_t v) {
 
 }  // namespace
 
-int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double margin,
-                           ContactPoint* out, int max_out) const {
-  if (max_out <= 0 || nodes_.empty()) return 0;
-  const Vec3 p = pose.applyInverse(c);
-  const double reach = r + margin;
+// The candidates of one sphere query: every triangle's closest point within
+// reach, at most kMaxCandidates (the deepest).
+struct TriMesh::SphereCandidates {
+  SphereCandidate found[kMaxCandidates];
+  int size = 0;
+
+  void offer(const SphereCandidate& cand) {
+    if (size < kMaxCandidates) {
+      found[size++] = cand;
+      return;
+    }
+    // Keep the deepest: a ghost is only ever betrayed, and a duplicate only
+    // ever merged, by a candidate at least as close (up to rounding), which
+    // is then retained too, so the filtering below stays exact for
+    // everything kept.
+    int shallowest = 0;
+    for (int k = 1; k < size; ++k)
+      if (found[k].dist > found[shallowest].dist) shallowest = k;
+    if (cand.dist < found[shallowest].dist) found[shallowest] = cand;
+  }
+};
+
+void TriMesh::gatherSphereCandidates(const Vec3& p, double reach, double same_point_tol,
+                                     SphereCandidates& out) const {
   const double reach2 = reach * reach;
   Aabb query;
   query.lo = p.array() - reach;
   query.hi = p.array() + reach;
-
-  // Two closest points from different triangles that agree to rounding
-  // level are the same mesh point; the level is set by the coordinates'
-  // magnitude, not just the mesh size, because rounding is relative.
-  const double scale = std::max({bounds_.lo.cwiseAbs().maxCoeff(),
-                                 bounds_.hi.cwiseAbs().maxCoeff(), bounds_.extent().norm(), r});
-  const double same_point_tol = 1e-9 * scale;
-  const double same_point_tol2 = same_point_tol * same_point_tol;
-  constexpr double kSameNormalCos = 1.0 - 1e-6;
-
-  SphereCandidate found[kMaxCandidates];
-  int num_found = 0;
-
   std::int32_t stack[kWalkStackSize];
   int top = 0;
   stack[top++] = 0;
@@ -378,117 +384,146 @@ int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double mar
         // (by its winding) does.
         cand.normal = (b - a).cross(v2 - a).normalized();
       }
-
-      if (num_found < kMaxCandidates) {
-        found[num_found++] = cand;
-      } else {
-        // Keep the deepest: a ghost is only ever betrayed, and a duplicate
-        // only ever merged, by a candidate at least as close (up to
-        // rounding), which is then retained too, so the filtering below
-        // stays exact for everything kept.
-        int shallowest = 0;
-        for (int k = 1; k < num_found; ++k)
-          if (found[k].dist > found[shallowest].dist) shallowest = k;
-        if (cand.dist < found[shallowest].dist) found[shallowest] = cand;
-      }
+      out.offer(cand);
     }
   }
-  if (num_found == 0) return 0;
+}
 
-  // Deepest first; triangle index breaks ties so the output is reproducible
-  // regardless of BVH layout.
-  std::sort(found, found + num_found, [](const SphereCandidate& x, const SphereCandidate& y) {
+namespace {
+
+// Two closest points from different triangles that agree to rounding level
+// are the same mesh point; the level is set by the coordinates' magnitude,
+// not just the mesh size, because rounding is relative.
+struct SamePoint {
+  double tol, tol2;
+  SamePoint(const Aabb& bounds, double r) {
+    const double scale = std::max({bounds.lo.cwiseAbs().maxCoeff(), bounds.hi.cwiseAbs().maxCoeff(),
+                                   bounds.extent().norm(), r});
+    tol = 1e-9 * scale;
+    tol2 = tol * tol;
+  }
+};
+
+constexpr double kSameNormalCos = 1.0 - 1e-6;
+
+// Candidates linked into clusters (union-find); the root of a cluster is its
+// smallest index, i.e. its deepest member.
+struct Clusters {
+  std::int8_t parent[kMaxCandidates];
+  explicit Clusters(int n) {
+    for (int i = 0; i < n; ++i) parent[i] = static_cast<std::int8_t>(i);
+  }
+  int root(int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+  void link(int i, int j) {
+    const int ri = root(i), rj = root(j);
+    // The smaller index (the deeper candidate) becomes the root.
+    parent[std::max(ri, rj)] = static_cast<std::int8_t>(std::min(ri, rj));
+  }
+};
+
+Vec3 triangleNormal(const TriMesh& mesh, std::uint32_t t) {
+  const std::uint32_t* tri = &mesh.indices()[3 * t];
+  const Vec3 a = mesh.vertex(tri[0]);
+  return Vec3((mesh.vertex(tri[1]) - a).cross(mesh.vertex(tri[2]) - a).normalized());
+}
+
+bool nearPoints(const SphereCandidate* found, int i, int j, const SamePoint& same) {
+  return (found[i].closest - found[j].closest).squaredNorm() <= same.tol2;
+}
+
+// Deepest first; triangle index breaks ties so the output is reproducible
+// regardless of BVH layout.
+void sortDeepestFirst(SphereCandidate* found, int n) {
+  std::sort(found, found + n, [](const SphereCandidate& x, const SphereCandidate& y) {
     return x.dist < y.dist || (x.dist == y.dist && x.triangle < y.triangle);
   });
+}
 
-  // 1. Duplicates. One mesh point reached from several triangles (a vertex
-  //    from its fan, an edge from both sides, vertex copies in a soup) with
-  //    one normal is one contact. Points within same_point_tol with equal
-  //    normals are linked and the links closed transitively: a
-  //    tolerance test alone is not transitive, and a sphere a few tol from a
-  //    vertex sees a chain of such points (vertex, edge points, face point)
-  //    whose ends are just over tol apart.
-  std::int8_t cluster[kMaxCandidates];
-  for (int i = 0; i < num_found; ++i) cluster[i] = static_cast<std::int8_t>(i);
-  auto root = [&cluster](int i) {
-    while (cluster[i] != i) i = cluster[i] = cluster[cluster[i]];
-    return i;
-  };
-  auto triangleNormal = [this](std::uint32_t t) {
-    const std::uint32_t* tri = &indices_[3 * t];
-    const Vec3 a = vertex(tri[0]);
-    return Vec3((vertex(tri[1]) - a).cross(vertex(tri[2]) - a).normalized());
-  };
-  auto near = [&](int i, int j) {
-    return (found[i].closest - found[j].closest).squaredNorm() <= same_point_tol2;
-  };
-  for (int i = 0; i < num_found; ++i)
-    for (int j = i + 1; j < num_found; ++j) {
-      if (found[j].dist > found[i].dist + same_point_tol) break;  // sorted: too far from here on
-      if (!near(i, j)) continue;
+// 1. Duplicates. One mesh point reached from several triangles (a vertex
+//    from its fan, an edge from both sides, vertex copies in a soup) with
+//    one normal is one contact. Points within same_point_tol with equal
+//    normals are linked and the links closed transitively: a tolerance test
+//    alone is not transitive, and a sphere a few tol from a vertex sees a
+//    chain of such points (vertex, edge points, face point) whose ends are
+//    just over tol apart.
+void clusterDuplicates(const TriMesh& mesh, const SphereCandidate* found, int n, const SamePoint& same,
+                       Clusters& clusters) {
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      if (found[j].dist > found[i].dist + same.tol) break;  // sorted: too far from here on
+      if (!nearPoints(found, i, j, same)) continue;
       // Off the surface, normals of coinciding points differ only by
       // rounding amplified by 1/dist. A centre on the surface takes the
       // triangles' own normals, and those are what tell a crease (two
       // genuine contacts) from a flat joint; comparing them also when only
       // one of the pair is on the surface keeps that boundary seamless.
-      const bool off_surface = found[i].dist > same_point_tol && found[j].dist > same_point_tol;
+      const bool off_surface = found[i].dist > same.tol && found[j].dist > same.tol;
       if (off_surface ||
-          triangleNormal(found[i].triangle).dot(triangleNormal(found[j].triangle)) >=
-              kSameNormalCos) {
-        const int ri = root(i), rj = root(j);
-        // The smaller index (the deeper candidate) becomes the root.
-        cluster[std::max(ri, rj)] = static_cast<std::int8_t>(std::min(ri, rj));
-      }
+          triangleNormal(mesh, found[i].triangle).dot(triangleNormal(mesh, found[j].triangle)) >= kSameNormalCos)
+        clusters.link(i, j);
     }
+}
 
-  // 2. Ghosts. An edge or vertex candidate i is a ghost when the triangle
-  //    of a candidate j from another cluster contains that feature (by
-  //    vertex indices, i.e. the mesh connectivity), hence contains q_i, but
-  //    has its closest point q_j elsewhere. Squared distance to a triangle
-  //    is strictly convex, so q_j is then strictly closer and the distance
-  //    decreases from q_i into j's triangle: q_i is no local minimum of the
-  //    distance to the mesh, and its tilted normal would push the sphere
-  //    sideways (a floor's internal edges). Points are compared rather than
-  //    distances on purpose: at lateral offset L from an internal edge the
-  //    ghost is only ~L^2/(2h) further away than the true contact, below any
-  //    distance tolerance while the points still differ.
-  bool ghost[kMaxCandidates];
-  for (int i = 0; i < num_found; ++i) {
+// 2. Ghosts. An edge or vertex candidate i is a ghost when the triangle of
+//    a candidate j from another cluster contains that feature (by vertex
+//    indices, i.e. the mesh connectivity), hence contains q_i, but has its
+//    closest point q_j elsewhere. Squared distance to a triangle is strictly
+//    convex, so q_j is then strictly closer and the distance decreases from
+//    q_i into j's triangle: q_i is no local minimum of the distance to the
+//    mesh, and its tilted normal would push the sphere sideways (a floor's
+//    internal edges). Points are compared rather than distances on purpose:
+//    at lateral offset L from an internal edge the ghost is only ~L^2/(2h)
+//    further away than the true contact, below any distance tolerance while
+//    the points still differ.
+void markGhosts(const TriMesh& mesh, const SphereCandidate* found, int n, const SamePoint& same,
+                Clusters& clusters, bool* ghost) {
+  const std::uint32_t* indices = mesh.indices().data();
+  for (int i = 0; i < n; ++i) {
     ghost[i] = false;
     const SphereCandidate& ci = found[i];
     if (ci.feature == kFeatureFace) continue;  // a face point is a local minimum
     std::uint32_t shared[3];
-    const int num_shared = featureVertices(&indices_[3 * ci.triangle], ci.feature, shared);
-    for (int j = 0; j < num_found && !ghost[i]; ++j) {
+    const int num_shared = featureVertices(&indices[3 * ci.triangle], ci.feature, shared);
+    for (int j = 0; j < n && !ghost[i]; ++j) {
       // A triangle containing q_i is at most rounding further away than q_i;
       // the list is sorted, so none can follow.
-      if (found[j].dist > ci.dist + same_point_tol) break;
-      if (j == i || near(i, j) || root(i) == root(j)) continue;
-      const std::uint32_t* other = &indices_[3 * found[j].triangle];
+      if (found[j].dist > ci.dist + same.tol) break;
+      if (j == i || nearPoints(found, i, j, same) || clusters.root(i) == clusters.root(j)) continue;
+      const std::uint32_t* other = &indices[3 * found[j].triangle];
       bool contains_feature = true;
       for (int k = 0; k < num_shared; ++k)
         contains_feature = contains_feature && triangleHasVertex(other, shared[k]);
       ghost[i] = contains_feature;
     }
   }
+}
 
-  // 3. One contact per cluster that has a non-ghost member (a cluster with a
-  //    face member always has), represented by its deepest such member.
+// 3. One contact per cluster that has a non-ghost member (a cluster with a
+//    face member always has), represented by its deepest such member.
+void chooseContacts(int n, const bool* ghost, Clusters& clusters, bool* chosen) {
   bool cluster_done[kMaxCandidates] = {};
-  bool chosen[kMaxCandidates] = {};
   bool any_chosen = false;
-  for (int i = 0; i < num_found; ++i) {
-    if (ghost[i] || cluster_done[root(i)]) continue;
-    cluster_done[root(i)] = true;
+  for (int i = 0; i < n; ++i) {
+    chosen[i] = false;
+    if (ghost[i] || cluster_done[clusters.root(i)]) continue;
+    cluster_done[clusters.root(i)] = true;
     chosen[i] = any_chosen = true;
   }
   // The deepest candidate is the global minimum of the distance, a genuine
   // contact; only a pathological rounding loop in the ghost test could have
   // dropped every cluster.
   if (!any_chosen) chosen[0] = true;
+}
 
+// The chosen candidates as contacts in the world frame, deepest first: the
+// point midway between the mesh point and the sphere's surface.
+int writeContacts(const SphereCandidate* found, int n, const bool* chosen, const Vec3& p, double r,
+                  const Pose& pose, ContactPoint* out, int max_out) {
   int written = 0;
-  for (int i = 0; i < num_found && written < max_out; ++i) {
+  for (int i = 0; i < n && written < max_out; ++i) {
     if (!chosen[i]) continue;
     const SphereCandidate& ci = found[i];
     const Vec3 sphere_surface = p - r * ci.normal;
@@ -498,6 +533,27 @@ int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double mar
     contact.depth = r - ci.dist;
   }
   return written;
+}
+
+}  // namespace
+
+int TriMesh::collideSphere(const Vec3& c, double r, const Pose& pose, double margin,
+                           ContactPoint* out, int max_out) const {
+  if (max_out <= 0 || nodes_.empty()) return 0;
+  const Vec3 p = pose.applyInverse(c);
+  const SamePoint same(bounds_, r);
+  SphereCandidates cands;
+  gatherSphereCandidates(p, r + margin, same.tol, cands);
+  const int n = cands.size;
+  if (n == 0) return 0;
+  sortDeepestFirst(cands.found, n);
+  Clusters clusters(n);
+  clusterDuplicates(*this, cands.found, n, same, clusters);
+  bool ghost[kMaxCandidates];
+  markGhosts(*this, cands.found, n, same, clusters, ghost);
+  bool chosen[kMaxCandidates];
+  chooseContacts(n, ghost, clusters, chosen);
+  return writeContacts(cands.found, n, chosen, p, r, pose, out, max_out);
 }
 
 // ------------------------------------------------------------------------

@@ -56,6 +56,10 @@ class TriMesh {
     std::uint32_t count = 0;  // leaf: number of triangles
   };
   void build();
+  /// collideSphere's first pass: each triangle's closest point to the
+  /// mesh-frame centre p within `reach` (trimesh.cpp).
+  struct SphereCandidates;
+  void gatherSphereCandidates(const Vec3& p, double reach, double same_point_tol, SphereCandidates& out) const;
 
   std::vector<double> vertices_;
   std::vector<std::uint32_t> indices_;
