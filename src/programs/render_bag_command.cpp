@@ -13,7 +13,6 @@
 #include <map>
 #include <string>
 
-#include "berm_sim/RunResult.h"
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/json_string.h"
 #include "berm_sim/assets/output_files.h"
@@ -82,158 +81,210 @@ struct TfTree {
   }
 };
 
-}  // namespace
-
-int renderBagCommand(int argc, char** argv) {
+struct BagOptions {
   std::string bag_file, out, node = "/berm_sim_node";
   RunRenderOptions ro;
+};
+
+/// The command line; false for --help (printed). Bad usage exits with 2.
+bool parseBagOptions(int argc, char** argv, BagOptions& o) {
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
       std::fputs(kUsage, stdout);
-      return 0;
+      return false;
     }
     if (a.rfind("--", 0) != 0) {
-      if (!bag_file.empty()) usageError("unexpected argument '" + a + "'");
-      bag_file = a;
+      if (!o.bag_file.empty()) usageError("unexpected argument '" + a + "'");
+      o.bag_file = a;
       continue;
     }
     if (i + 1 >= argc) usageError(a + " needs a value");
     const std::string v = argv[++i];
-    if (a == "--out") out = v;
-    else if (a == "--camera") ro.camera = v;
-    else if (a == "--fps") ro.fps = cli::parseNumber(a, v, kUsage);
-    else if (a == "--colour-by" || a == "--color-by") ro.colour_by = v;
-    else if (a == "--node") node = v;
+    if (a == "--out") o.out = v;
+    else if (a == "--camera") o.ro.camera = v;
+    else if (a == "--fps") o.ro.fps = cli::parseNumber(a, v, kUsage);
+    else if (a == "--colour-by" || a == "--color-by") o.ro.colour_by = v;
+    else if (a == "--node") o.node = v;
     else if (a == "--size") {
-      if (std::sscanf(v.c_str(), "%dx%d", &ro.width, &ro.height) != 2) usageError("--size must be WIDTHxHEIGHT");
+      if (std::sscanf(v.c_str(), "%dx%d", &o.ro.width, &o.ro.height) != 2) usageError("--size must be WIDTHxHEIGHT");
     } else usageError("unknown option '" + a + "'");
   }
-  if (bag_file.empty()) usageError("no bag given");
-  if (out.empty()) usageError("--out DIR is required");
-  if (ro.colour_by == "displacement") usageError("--colour-by: speed or radius for a bag");
+  return true;
+}
+
+/// What must hold before the bag is opened: a bag, a writable --out and
+/// render options a bag can give (no displacement: the bag has no start).
+void checkBagOptions(const BagOptions& o) {
+  if (o.bag_file.empty()) usageError("no bag given");
+  if (o.out.empty()) usageError("--out DIR is required");
+  if (o.ro.colour_by == "displacement") usageError("--colour-by: speed or radius for a bag");
   try {
-    validate(ro);
+    validate(o.ro);
   } catch (const std::invalid_argument& e) {
     usageError(e.what());
   }
-  if (!fileExists(bag_file)) usageError("no such bag '" + bag_file + "'");
-  cli::requireWritableFolder("--out", out, kUsage);
+  if (!fileExists(o.bag_file)) usageError("no such bag '" + o.bag_file + "'");
+  cli::requireWritableFolder("--out", o.out, kUsage);
+}
+
+/// A bag replayed message by message: the latest /tf, particle cloud and
+/// berm lines make up the scene, and a frame is rendered every 1/fps of bag
+/// time from the first /tf that places the truck to the last /tf.
+class BagReplay {
+ public:
+  BagReplay(const BagOptions& o, const std::vector<LinkVisual>& visuals)
+      : o_(o), visuals_(visuals), renderer_(o.ro.width, o.ro.height, o.ro.samples),
+        font_(std::max(10, o.ro.height / 36)) {}
+
+  /// Reads the whole bag, rendering the frames as they fall due.
+  void replay(rosbag::Bag& bag) {
+    rosbag::View view(bag);
+    for (const rosbag::MessageInstance& m : view) {
+      const double t = m.getTime().toSec();
+      const std::string& topic = m.getTopic();
+      // Frames due before this message show the state so far.
+      while (have_tf_ && t0_ >= 0.0 && t > next_ + 1e-9) renderNext();
+      if (topic == "/tf" || topic == "/tf_static") {
+        if (auto tm = m.instantiate<tf2_msgs::TFMessage>()) onTf(*tm, topic, t);
+      } else if (topic == o_.node + "/particles") {
+        if (auto pc = m.instantiate<sensor_msgs::PointCloud2>()) onParticles(*pc);
+      } else if (topic == o_.node + "/berm") {
+        if (auto ma = m.instantiate<visualization_msgs::MarkerArray>()) onBerm(*ma);
+      }
+    }
+    while (have_tf_ && next_ <= last_tf_ + 1e-9) renderNext();
+  }
+
+  int frames() const { return frames_; }
+  /// Bag time from the first to the last truck frame [s].
+  double seconds() const { return last_tf_ - t0_; }
+
+ private:
+  void renderNext() {
+    render(next_);
+    next_ = t0_ + frames_ / o_.ro.fps;
+  }
+
+  void onTf(const tf2_msgs::TFMessage& tm, const std::string& topic, double t) {
+    tf_.add(tm);
+    Pose probe;
+    if (topic == "/tf" && tf_.world("base_link", probe)) {
+      // Frames start once the truck's frame resolves (after /tf_static).
+      have_tf_ = true;
+      last_tf_ = t;
+      if (t0_ < 0.0) t0_ = next_ = t;
+    }
+  }
+
+  /// The rock: the cloud's x, y, z, radius (and speed, if there), coloured
+  /// by speed or radius. A cloud without the four fields is ignored.
+  void onParticles(const sensor_msgs::PointCloud2& pc) {
+    spheres_.clear();
+    r_max_ = 0.0;
+    int off[5] = {-1, -1, -1, -1, -1};
+    const char* names[5] = {"x", "y", "z", "radius", "speed"};
+    for (const auto& f : pc.fields)
+      for (int k = 0; k < 5; ++k)
+        if (f.name == names[k] && f.datatype == sensor_msgs::PointField::FLOAT32) off[k] = static_cast<int>(f.offset);
+    if (off[0] < 0 || off[1] < 0 || off[2] < 0 || off[3] < 0) return;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(pc.width) * pc.height; ++i) {
+      float v[5] = {0, 0, 0, 0, 0};
+      for (int k = 0; k < 5; ++k)
+        if (off[k] >= 0) std::memcpy(&v[k], &pc.data[i * pc.point_step + off[k]], 4);
+      r_max_ = std::max(r_max_, static_cast<double>(v[3]));
+      spheres_.push_back({Vec3(v[0], v[1], v[2]), v[3], Vec3::Zero()});
+      spheres_.back().colour = Vec3(v[4], 0, 0);  // the value, coloured below
+    }
+    const double top = colourTop(o_.ro, r_max_);
+    for (SphereInstance& s : spheres_)
+      s.colour = colourRamp((o_.ro.colour_by == "speed" ? s.colour.x() : s.radius) / top);
+  }
+
+  /// The berm's criteria lines: each marker's points in pairs.
+  void onBerm(const visualization_msgs::MarkerArray& ma) {
+    base_.lines.clear();
+    for (const auto& mk : ma.markers)
+      for (std::size_t i = 0; i + 1 < mk.points.size(); i += 2)
+        base_.lines.push_back({Vec3(mk.points[i].x, mk.points[i].y, mk.points[i].z),
+                               Vec3(mk.points[i + 1].x, mk.points[i + 1].y, mk.points[i + 1].z),
+                               Vec3(mk.color.r, mk.color.g, mk.color.b)});
+  }
+
+  /// One frame at bag time t: the scene, a caption and the colour bar.
+  void render(double t) {
+    RenderScene s = base_;
+    s.spheres = spheres_;
+    Pose chassis;
+    tf_.world("base_link", chassis);  // resolves: frames start only once it does
+    for (const LinkVisual& v : visuals_) {
+      Pose lp;
+      if (tf_.world(v.link, lp)) s.meshes.push_back({v.mesh, lp * v.origin, v.colour});
+    }
+    const Vec3 vel = t > last_t_ ? Vec3((chassis.pos - last_chassis_) / (t - last_t_)) : Vec3::Zero();
+    s.terrain_centre = Vec3(std::round(0.5 * chassis.pos.x()), std::round(chassis.pos.y()), 0.0);
+    Image img = renderer_.render(s, presetCamera(o_.ro.camera, chassis.pos, vel, o_.ro.width, o_.ro.height));
+    annotate(img, t);
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%05d.png", frames_++);
+    writePng(o_.out + name, img);
+    last_chassis_ = chassis.pos;
+    last_t_ = t;
+  }
+
+  void annotate(Image& img, double t) const {
+    char line[200];
+    std::snprintf(line, sizeof line, "replay of %s  |  bag time %.2f s",
+                  o_.bag_file.substr(o_.bag_file.rfind('/') + 1).c_str(), t - t0_);
+    const int px = font_.pixelHeight();
+    fillRect(img, px / 2, px / 2, font_.width(line) + px, 2 * px, Vec3(0, 0, 0), 0.45);
+    font_.draw(img, px, px / 2 + px + px / 4, line, Vec3(1, 1, 1));
+    char hi[32];
+    std::snprintf(hi, sizeof hi, "%.2g", colourTop(o_.ro, r_max_));
+    drawColourBar(img, font_, img.width - 5 * px, img.height - img.height / 3 - 2 * px, px, img.height / 3,
+                  o_.ro.colour_by == "speed" ? "speed (m/s)" : "radius (m)", "0", hi);
+  }
+
+  const BagOptions& o_;
+  const std::vector<LinkVisual>& visuals_;
+  Renderer renderer_;
+  TextOverlay font_;
+
+  TfTree tf_;
+  RenderScene base_;  // terrain + berm lines
+  std::vector<SphereInstance> spheres_;
+  double r_max_ = 0.0;
+  bool have_tf_ = false;
+  double t0_ = -1.0, next_ = 0.0, last_tf_ = -1.0;
+  int frames_ = 0;
+  Vec3 last_chassis_ = Vec3::Zero();
+  double last_t_ = 0.0;
+};
+
+}  // namespace
+
+int renderBagCommand(int argc, char** argv) {
+  BagOptions o;
+  if (!parseBagOptions(argc, argv, o)) return 0;
+  checkBagOptions(o);
 
   rosbag::Bag bag;
   try {
-    bag.open(bag_file, rosbag::bagmode::Read);
+    bag.open(o.bag_file, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
-    throw AssetError(bag_file, "", std::string("not a readable bag: ") + e.what());
+    throw AssetError(o.bag_file, "", std::string("not a readable bag: ") + e.what());
   }
   const RobotModel model = loadUrdf(packageFile("urdf/cat797f.urdf", "the truck URDF"));
   const std::vector<LinkVisual> visuals = loadLinkVisuals(model);
-  makeDirectories(out);
-  Renderer renderer(ro.width, ro.height, ro.samples);
-  TextOverlay font(std::max(10, ro.height / 36));
-
-  TfTree tf;
-  RenderScene base;  // terrain + berm lines
-  std::vector<SphereInstance> spheres;
-  double r_max = 0.0;
-  berm_sim::RunResult result;
-  bool have_tf = false;
-  double t0 = -1.0, next = 0.0, last_tf = -1.0;
-  int frames = 0;
-  Vec3 last_chassis = Vec3::Zero();
-  double last_t = 0.0;
-
-  auto render = [&](double t) {
-    RenderScene s = base;
-    s.spheres = spheres;
-    Pose chassis;
-    tf.world("base_link", chassis);  // resolves: frames start only once it does
-    for (const LinkVisual& v : visuals) {
-      Pose lp;
-      if (tf.world(v.link, lp)) s.meshes.push_back({v.mesh, lp * v.origin, v.colour});
-    }
-    const Vec3 vel = t > last_t ? Vec3((chassis.pos - last_chassis) / (t - last_t)) : Vec3::Zero();
-    s.terrain_centre = Vec3(std::round(0.5 * chassis.pos.x()), std::round(chassis.pos.y()), 0.0);
-    Image img = renderer.render(s, presetCamera(ro.camera, chassis.pos, vel, ro.width, ro.height));
-    char line[200];
-    std::snprintf(line, sizeof line, "replay of %s  |  bag time %.2f s", bag_file.substr(bag_file.rfind('/') + 1).c_str(),
-                  t - t0);
-    const int px = font.pixelHeight();
-    fillRect(img, px / 2, px / 2, font.width(line) + px, 2 * px, Vec3(0, 0, 0), 0.45);
-    font.draw(img, px, px / 2 + px + px / 4, line, Vec3(1, 1, 1));
-    char hi[32];
-    std::snprintf(hi, sizeof hi, "%.2g", colourTop(ro, r_max));
-    drawColourBar(img, font, img.width - 5 * px, img.height - img.height / 3 - 2 * px, px, img.height / 3,
-                  ro.colour_by == "speed" ? "speed (m/s)" : "radius (m)", "0", hi);
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%05d.png", frames++);
-    writePng(out + name, img);
-    last_chassis = chassis.pos;
-    last_t = t;
-  };
-
-  rosbag::View view(bag);
-  for (const rosbag::MessageInstance& m : view) {
-    const double t = m.getTime().toSec();
-    const std::string& topic = m.getTopic();
-    // Frames due before this message show the state so far.
-    while (have_tf && t0 >= 0.0 && t > next + 1e-9) {
-      render(next);
-      next = t0 + frames / ro.fps;
-    }
-    if (topic == "/tf" || topic == "/tf_static") {
-      if (auto tm = m.instantiate<tf2_msgs::TFMessage>()) {
-        tf.add(*tm);
-        Pose probe;
-        if (topic == "/tf" && tf.world("base_link", probe)) {
-          // Frames start once the truck's frame resolves (after /tf_static).
-          have_tf = true;
-          last_tf = t;
-          if (t0 < 0.0) t0 = next = t;
-        }
-      }
-    } else if (topic == node + "/particles") {
-      if (auto pc = m.instantiate<sensor_msgs::PointCloud2>()) {
-        spheres.clear();
-        r_max = 0.0;
-        int off[5] = {-1, -1, -1, -1, -1};
-        const char* names[5] = {"x", "y", "z", "radius", "speed"};
-        for (const auto& f : pc->fields)
-          for (int k = 0; k < 5; ++k)
-            if (f.name == names[k] && f.datatype == sensor_msgs::PointField::FLOAT32) off[k] = static_cast<int>(f.offset);
-        if (off[0] < 0 || off[1] < 0 || off[2] < 0 || off[3] < 0) continue;
-        for (std::size_t i = 0; i < static_cast<std::size_t>(pc->width) * pc->height; ++i) {
-          float v[5] = {0, 0, 0, 0, 0};
-          for (int k = 0; k < 5; ++k)
-            if (off[k] >= 0) std::memcpy(&v[k], &pc->data[i * pc->point_step + off[k]], 4);
-          r_max = std::max(r_max, static_cast<double>(v[3]));
-          spheres.push_back({Vec3(v[0], v[1], v[2]), v[3], Vec3::Zero()});
-          spheres.back().colour = Vec3(v[4], 0, 0);  // the value, coloured below
-        }
-        const double top = colourTop(ro, r_max);
-        for (SphereInstance& s : spheres)
-          s.colour = colourRamp((ro.colour_by == "speed" ? s.colour.x() : s.radius) / top);
-      }
-    } else if (topic == node + "/berm") {
-      if (auto ma = m.instantiate<visualization_msgs::MarkerArray>()) {
-        base.lines.clear();
-        for (const auto& mk : ma->markers)
-          for (std::size_t i = 0; i + 1 < mk.points.size(); i += 2)
-            base.lines.push_back({Vec3(mk.points[i].x, mk.points[i].y, mk.points[i].z),
-                                  Vec3(mk.points[i + 1].x, mk.points[i + 1].y, mk.points[i + 1].z),
-                                  Vec3(mk.color.r, mk.color.g, mk.color.b)});
-      }
-    }
-  }
-  while (have_tf && next <= last_tf + 1e-9) {
-    render(next);
-    next = t0 + frames / ro.fps;
-  }
+  makeDirectories(o.out);
+  BagReplay replay(o, visuals);
+  replay.replay(bag);
   bag.close();
-  if (frames == 0) throw AssetError(bag_file, "/tf", "the bag holds no truck frames (was it recorded by berm_sim_node?)");
-  const std::string video = assembleVideo(out, ro.fps);
+  if (replay.frames() == 0)
+    throw AssetError(o.bag_file, "/tf", "the bag holds no truck frames (was it recorded by berm_sim_node?)");
+  const std::string video = assembleVideo(o.out, o.ro.fps);
   std::printf("{\"bag\": %s, \"frames\": %d, \"fps\": %g, \"bag_seconds\": %.3f, \"out\": %s, \"video\": %s}\n",
-              jsonString(bag_file).c_str(), frames, ro.fps, last_tf - t0, jsonString(out).c_str(),
+              jsonString(o.bag_file).c_str(), replay.frames(), o.ro.fps, replay.seconds(), jsonString(o.out).c_str(),
               jsonString(video).c_str());
   return 0;
 }
