@@ -161,6 +161,10 @@ if(BUILD_TESTING)
   target_compile_definitions(test_core PRIVATE
     BERM_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # No function in src/ over 150 lines (issue #31), by pmccabe's count
+  # (scripts/setup-deps tools); the script lists the offenders.
+  add_test(NAME style.function_length COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-function-length)
+  set_tests_properties(style.function_length PROPERTIES TIMEOUT 120)
 
   if(NOT BERM_SIM_CORE_ONLY)
     foreach(layer assets study render)
