@@ -346,7 +346,7 @@ bool printBermRelax(const Options& o) {
 
 bool printBackAnalysis(const Options& o) {
   ScenarioSpec s;
-  s.scenario = "back-analysis";
+  s.scenario = Scenario::BackAnalysis;
   s.berm = backAnalysisBerm();
   s.berm.length = o.length_set ? o.length_m : 30.0;
   s.speed_kmh = 11.5;

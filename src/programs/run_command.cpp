@@ -99,7 +99,7 @@ const char* kRunUsage =
 [[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kRunUsage); }
 
 struct RunOptions {
-  std::string scenario = "S2", berm = "tri", load = "loaded", resolution = "coarse";
+  std::string scenario = scenarioName(Scenario::S2), berm = "tri", load = "loaded", resolution = "coarse";
   double height = 2.0, top_width = NAN, batter = 40.0, length = NAN, speed = 20.0, angle = NAN, skid = 0.5;
   double clearance = 0.5, max_time = 20.0;
   double sleep_speed = 0.0, wake_margin = 3.0;
@@ -121,7 +121,7 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   auto number = [&]() { return cli::parseNumber("--" + name, v, kRunUsage); };
   std::string n = name;
   std::replace(n.begin(), n.end(), '_', '-');
-  if (n == "scenario") o.scenario = v;  // exactly S1-S4 or back-analysis (check)
+  if (n == "scenario") o.scenario = v;  // exactly a scenario's name (check)
   else if (n == "berm") o.berm = lower(v);
   else if (n == "height") o.height = number();
   else if (n == "top-width") o.top_width = number();
@@ -170,9 +170,7 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
 }
 
 void check(const RunOptions& o) {
-  if (o.scenario != "S1" && o.scenario != "S2" && o.scenario != "S3" && o.scenario != "S4" &&
-      o.scenario != "back-analysis")
-    usageError("--scenario must be S1, S2, S3 or S4, got '" + o.scenario + "'");
+  if (!isScenarioName(o.scenario)) usageError("--scenario must be " + scenarioNames() + ", got '" + o.scenario + "'");
   if (o.berm != "tri" && o.berm != "tra1" && o.berm != "tra2") usageError("--berm must be tri, tra1 or tra2");
   if (!(o.height > 0.0 && o.height <= 10.0)) usageError("--height must be in (0, 10] m");
   if (!std::isnan(o.top_width) && !(o.top_width >= 0.0 && o.top_width <= 20.0)) usageError("--top-width must be in [0, 20] m");
@@ -226,9 +224,8 @@ int runCommand(int argc, char** argv) {
   const std::string resolution =
       o.berm_file.empty() ? o.resolution : resolutionLabel(readBermStateHeader(o.berm_file).params.psd_scale);
 
-  ScenarioSpec s = studyScenarioSpec(o.scenario == "back-analysis" ? "S1" : o.scenario, o.berm, o.height, o.speed,
-                                     o.resolution, std::isnan(o.length) ? 0.0 : o.length);
-  s.scenario = o.scenario;
+  ScenarioSpec s = studyScenarioSpec(parseScenario(o.scenario), o.berm, o.height, o.speed, o.resolution,
+                                     std::isnan(o.length) ? 0.0 : o.length);
   const std::string type = s.berm.type;
   if (!std::isnan(o.top_width)) s.berm.top_width = o.top_width;
   s.berm.batter_deg = o.batter;
@@ -295,7 +292,7 @@ int runCommand(int argc, char** argv) {
   std::snprintf(summary, sizeof summary,
                 "%s %s H %.2f m at %.1f km/h (beta %.0f deg, %s, %zu particles): %s, C1 %s, C2 %s, wheel %.2f m past "
                 "contact, climb %.2f m, %.1f s simulated, %.0f s wall -> %s",
-                r.scenario.c_str(), r.berm.c_str(), r.height_m, r.speed_kmh, r.angle_deg, r.resolution.c_str(),
+                scenarioName(r.scenario), r.berm.c_str(), r.height_m, r.speed_kmh, r.angle_deg, r.resolution.c_str(),
                 r.particles, r.stopped ? "stopped" : r.end_reason.c_str(), r.criteria.passed_c1 ? "passed" : "held",
                 r.lines.c2_applies ? (r.criteria.passed_c2 ? "passed" : "held") : "n/a", r.criteria.max_wheel_x_m,
                 r.criteria.max_climb_m, r.stop_time_s, r.wall_s, out.c_str());

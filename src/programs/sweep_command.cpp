@@ -161,7 +161,11 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
     for (std::string x : splitList(v)) {
       if (x.size() == 1) x = "S" + x;
       if (x[0] == 's') x[0] = 'S';
-      s.scenarios.push_back(x);
+      try {
+        s.scenarios.push_back(parseScenario(x, true));
+      } catch (const std::invalid_argument& e) {
+        usageError(e.what());
+      }
     }
   } else if (n == "berms") {
     s.berms.clear();

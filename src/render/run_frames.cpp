@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <stdexcept>
 
 #include "berm_sim/assets/mesh_loader.h"
@@ -232,16 +231,12 @@ void FrameRecorder::drawOverlay(Image& img, const ScenarioRun& run) const {
   const ScenarioResult& r = run.partial();
   const World& w = run.world();
   const int px = font_->pixelHeight();
-  static const std::map<std::string, std::string> names = {{"S1", "S1 reversing"}, {"S2", "S2 head-on"},
-                                                           {"S3", "S3 shallow angle"}, {"S4", "S4 skidding"},
-                                                           {"back-analysis", "back analysis"}};
-  const auto it = names.find(s.scenario);
   double climb = 0.0;
   for (std::size_t k = 0; k < first_z_.size(); ++k)
     if (!std::isnan(first_z_[k])) climb = std::max(climb, w.body(run.tyres()[k]).pose.pos.z() - first_z_[k]);
   char l1[256], l2[256];
   std::snprintf(l1, sizeof l1, "%s  |  %s H %.2f m  |  %.1f km/h, beta %.0f deg  |  %s, %zu particles",
-                it == names.end() ? s.scenario.c_str() : it->second.c_str(), run.geometry().type.c_str(),
+                scenarioFacts(s.scenario).title, run.geometry().type.c_str(),
                 run.geometry().height, s.speed_kmh, r.angle_deg, s.resolution.c_str(), w.particles().size());
   std::snprintf(l2, sizeof l2, "t = %.2f s   truck %.1f km/h   wheel climb %.2f m", run.time(),
                 3.6 * w.body(run.truck().chassis()).v.norm(), climb);

@@ -260,7 +260,7 @@ visualization_msgs::MarkerArray bermMarkers(const BermGeometry& g, const Criteri
 
 berm_sim::RunResult runResultMsg(const ScenarioResult& r) {
   berm_sim::RunResult m;
-  m.scenario = r.scenario;
+  m.scenario = scenarioName(r.scenario);
   m.berm = r.berm;
   m.height_m = r.height_m;
   m.top_width_m = r.top_width_m;

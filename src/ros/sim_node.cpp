@@ -40,7 +40,7 @@ RunRenderOptions renderOptions(const NodeParams& p) {
 
 /// Checks the parameters a run is built from; the message names the parameter.
 void validateParams(const NodeParams& p) {
-  require(p.scenario == "S1" || p.scenario == "S2" || p.scenario == "S3" || p.scenario == "S4",
+  require(isScenarioName(p.scenario, true),
           "~scenario must be S1, S2, S3 or S4, got '" + p.scenario + "'");
   require(p.berm == "tri" || p.berm == "tra1" || p.berm == "tra2", "~berm must be tri, tra1 or tra2, got '" + p.berm + "'");
   require(p.height > 0.0 && p.height <= 10.0, "~height must be in (0, 10] m");
@@ -144,7 +144,7 @@ void SimNode::readParams() {
 }
 
 ScenarioSpec SimNode::specFrom(const NodeParams& p) const {
-  ScenarioSpec s = studyScenarioSpec(p.scenario, p.berm, p.height, p.speed_kmh, p.resolution, p.length);
+  ScenarioSpec s = studyScenarioSpec(parseScenario(p.scenario), p.berm, p.height, p.speed_kmh, p.resolution, p.length);
   if (p.top_width >= 0.0) s.berm.top_width = p.top_width;
   if (p.angle_deg >= 0.0) s.angle_deg = p.angle_deg;
   s.load_state = p.load;
@@ -172,7 +172,7 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
     spec.berm_file = cached_berm_;
   }
   ++runs_started_;
-  ROS_INFO("berm_sim_node: %s run at %.1f km/h: settling the truck and placing it", spec.scenario.c_str(),
+  ROS_INFO("berm_sim_node: %s run at %.1f km/h: settling the truck and placing it", scenarioName(spec.scenario),
            spec.speed_kmh);
   recorder_.reset();
   run_ = std::make_unique<ScenarioRun>(spec);
@@ -180,7 +180,7 @@ void SimNode::startRun(const ScenarioSpec& spec_in) {
   spec_ = spec;
   if (p_.render) {
     const RunRenderOptions ro = renderOptions(p_);
-    const std::string dir = p_.out_dir + "/" + spec.scenario + "_" + std::to_string(runs_started_) + "_frames";
+    const std::string dir = p_.out_dir + "/" + scenarioName(spec.scenario) + "_" + std::to_string(runs_started_) + "_frames";
     recorder_ = std::make_unique<FrameRecorder>(dir, *run_, ro);
     recorder_->on_frame = [this](const Image& img, const Camera& cam) {
       publishCamera(img, cam);

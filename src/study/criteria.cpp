@@ -6,16 +6,13 @@
 
 namespace berm_sim {
 
-CriteriaLines criteriaLines(const BermGeometry& g, const std::string& scenario, double c1_override) {
+CriteriaLines criteriaLines(const BermGeometry& g, Scenario scenario, double c1_override) {
   g.validate();
-  const bool known = scenario == "S1" || scenario == "S2" || scenario == "S3" || scenario == "S4" ||
-                     scenario == "back-analysis";
-  if (!known) throw std::invalid_argument("criteria: unknown scenario '" + scenario + "' (S1, S2, S3, S4)");
   CriteriaLines l;
   l.c1_x = g.top_width > 0.0 ? 0.5 * g.top_width : 0.0;
   if (std::isfinite(c1_override)) l.c1_x = c1_override;
   l.c2_x = 0.5 * g.baseWidth();
-  l.c2_applies = scenario != "S1";
+  l.c2_applies = scenarioFacts(scenario).c2_applies;
   return l;
 }
 

@@ -28,23 +28,19 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-double defaultAngle(const std::string& s) {
-  if (s == "S3") return 30.0;
-  if (s == "S4") return 0.0;
-  return 90.0;
+double approachAngle(const ScenarioSpec& s) {
+  return std::isnan(s.angle_deg) ? scenarioFacts(s.scenario).default_angle_deg : s.angle_deg;
 }
 
 void validate(const ScenarioSpec& s) {
-  const bool known = s.scenario == "S1" || s.scenario == "S2" || s.scenario == "S3" || s.scenario == "S4" ||
-                     s.scenario == "back-analysis";
-  if (!known) throw std::invalid_argument("scenario: unknown scenario '" + s.scenario + "' (S1, S2, S3, S4, back-analysis)");
+  const bool skidding = scenarioFacts(s.scenario).approach == Approach::Skidding;
   if (!(s.speed_kmh > 0.0 && s.speed_kmh <= 200.0))
     throw std::invalid_argument("scenario: the speed must be in (0, 200] km/h");
-  const double a = std::isnan(s.angle_deg) ? defaultAngle(s.scenario) : s.angle_deg;
+  const double a = approachAngle(s);
   if (!(a >= 0.0 && a <= 90.0)) throw std::invalid_argument("scenario: the approach angle must be in [0, 90] deg");
-  if (s.scenario == "S4" && !(s.skid_ratio > 0.0 && s.skid_ratio < 1.0))
+  if (skidding && !(s.skid_ratio > 0.0 && s.skid_ratio < 1.0))
     throw std::invalid_argument("scenario: the skid ratio must be in (0, 1)");
-  if (s.scenario != "S4" && a < 1.0)
+  if (!skidding && a < 1.0)
     throw std::invalid_argument("scenario: approach angles below 1 deg are the skidding scenario S4");
   if (!(s.clearance_m >= 0.0 && s.presettle_s >= 0.0 && s.max_time_s > 0.0 && s.output_dt_s > 0.0 && s.h > 0.0))
     throw std::invalid_argument("scenario: clearance, times and the time step must be positive");
@@ -194,15 +190,14 @@ std::string resolutionLabel(double psd_scale) {
   return "custom";
 }
 
-ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& berm, double height_m,
+ScenarioSpec studyScenarioSpec(Scenario scenario, const std::string& berm, double height_m,
                                double speed_kmh, const std::string& resolution, double length_m) {
   ScenarioSpec s;
   s.scenario = scenario;
   const std::string type = berm == "tri" ? "Tri" : berm == "tra1" ? "Tra1" : berm == "tra2" ? "Tra2" : "";
   if (type.empty()) throw std::invalid_argument("scenario: unknown berm '" + berm + "' (tri, tra1, tra2)");
   const double psd_scale = resolutionPsdScale(resolution);
-  const bool long_berm = scenario == "S3" || scenario == "S4";
-  s.berm = bermGeometry(type, height_m, length_m > 0.0 ? length_m : long_berm ? 60.0 : 30.0);
+  s.berm = bermGeometry(type, height_m, length_m > 0.0 ? length_m : scenarioFacts(scenario).default_length_m);
   s.speed_kmh = speed_kmh;
   s.resolution = resolution;
   s.psd_scale = psd_scale;
@@ -264,8 +259,9 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   ScenarioResult& res = I.res;
   res.scenario = spec.scenario;
   res.speed_kmh = spec.speed_kmh;
-  res.angle_deg = std::isnan(spec.angle_deg) ? defaultAngle(spec.scenario) : spec.angle_deg;
-  res.skid_ratio = spec.scenario == "S4" ? spec.skid_ratio : 0.0;
+  const Approach approach = scenarioFacts(spec.scenario).approach;
+  res.angle_deg = approachAngle(spec);
+  res.skid_ratio = approach == Approach::Skidding ? spec.skid_ratio : 0.0;
   res.resolution = spec.resolution;
   res.h_s = spec.h;
   res.iterations = spec.iterations;
@@ -341,7 +337,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   // End walls hold the particles only (mask: group 1, the particles').
   addPlane(world, Vec3::UnitY(), 0.0, bm.mould, 1u);
   addPlane(world, -Vec3::UnitY(), -g.length, bm.mould, 1u);
-  res.lines = criteriaLines(g, spec.scenario == "back-analysis" ? "S1" : spec.scenario, spec.c1_override);
+  res.lines = criteriaLines(g, spec.scenario, spec.c1_override);
 
   // --- 3. place the settled truck ---
   TruckOptions to = so.truck;
@@ -352,14 +348,14 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   I.model = ts.model;
   const double beta = res.angle_deg * kDeg;
   const Vec3 travel(std::sin(beta), std::cos(beta), 0.0);
-  const bool reversing = spec.scenario == "S1" || spec.scenario == "back-analysis";
+  const bool reversing = approach == Approach::Reversing;
   const double yaw = std::atan2(travel.y(), travel.x()) + (reversing ? kPi : 0.0);
   Pose place;
   place.rot = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
   for (std::size_t i = 0; i < settled.size(); ++i) world.body(truck.bodies()[i]).pose = place * settled[i];
   const Aabb box = truckBounds(world, truck);
   double y_target = 0.5 * g.length;
-  if (spec.scenario != "S4" && res.angle_deg < 90.0)
+  if (approach != Approach::Skidding && res.angle_deg < 90.0)
     y_target -= (spec.clearance_m + 0.5 * g.baseWidth()) / std::tan(beta);
   const double lead = leadingX(world, truck, g.height);
   const Vec3 shift(-0.5 * g.baseWidth() - spec.clearance_m - lead, y_target - 0.5 * (box.lo.y() + box.hi.y()), 0.0);
@@ -372,9 +368,9 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   // --- 4. approach velocity ---
   const double v = spec.speed_kmh / 3.6;
   double forward = reversing ? -v : v;
-  if (spec.scenario == "S4") forward = v * std::sqrt(1.0 - spec.skid_ratio * spec.skid_ratio);
+  if (approach == Approach::Skidding) forward = v * std::sqrt(1.0 - spec.skid_ratio * spec.skid_ratio);
   truck.setSpeed(world, forward);
-  if (spec.scenario == "S4") {
+  if (approach == Approach::Skidding) {
     const Vec3 lateral = spec.skid_ratio * v * Vec3::UnitX();
     for (std::uint32_t b : truck.bodies()) {
       Body& body = world.body(b);
@@ -536,7 +532,7 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
 std::string scenarioJson(const ScenarioResult& r) {
   std::ostringstream o;
   const CriteriaResult& c = r.criteria;
-  o << "{\"scenario\": " << str(r.scenario) << ", \"berm\": " << str(r.berm) << ", \"height_m\": " << num(r.height_m)
+  o << "{\"scenario\": " << str(scenarioName(r.scenario)) << ", \"berm\": " << str(r.berm) << ", \"height_m\": " << num(r.height_m)
     << ", \"top_width_m\": " << num(r.top_width_m) << ", \"length_m\": " << num(r.length_m)
     << ", \"base_width_m\": " << num(r.base_width_m) << ", \"speed_kmh\": " << num(r.speed_kmh)
     << ", \"angle_deg\": " << num(r.angle_deg) << ", \"skid_ratio\": " << num(r.skid_ratio)

@@ -37,7 +37,6 @@ std::string csvNum(double v) {
   return buf;
 }
 
-bool knownScenario(const std::string& s) { return s == "S1" || s == "S2" || s == "S3" || s == "S4"; }
 bool knownBerm(const std::string& b) { return b == "tri" || b == "tra1" || b == "tra2"; }
 
 std::string lowerBerm(std::string type) {
@@ -45,9 +44,9 @@ std::string lowerBerm(std::string type) {
   return type;
 }
 
-double bermLength(const SweepSpec& spec, const std::string& scenario) {
+double bermLength(const SweepSpec& spec, Scenario scenario) {
   if (spec.length_m > 0.0) return spec.length_m;
-  return scenario == "S3" || scenario == "S4" ? 60.0 : 30.0;
+  return scenarioFacts(scenario).default_length_m;
 }
 
 /// The last line of a configuration: C2, or C1 where C2 does not apply (S1).
@@ -57,8 +56,10 @@ bool passedLastLine(const SweepRunSummary& r) {
 
 void validateSpec(const SweepSpec& s) {
   if (s.scenarios.empty()) throw std::invalid_argument("sweep: no scenarios");
-  for (const std::string& sc : s.scenarios)
-    if (!knownScenario(sc)) throw std::invalid_argument("sweep: unknown scenario '" + sc + "' (S1, S2, S3, S4)");
+  for (Scenario sc : s.scenarios)
+    if (!scenarioFacts(sc).in_study)
+      throw std::invalid_argument(std::string("sweep: scenario '") + scenarioName(sc) + "' is not one of the study's (" +
+                                  scenarioNames(true) + ")");
   for (const std::string& b : s.berms)
     if (!knownBerm(b)) throw std::invalid_argument("sweep: unknown berm '" + b + "' (tri, tra1, tra2)");
   if (s.heights.empty()) throw std::invalid_argument("sweep: no heights");
@@ -157,8 +158,8 @@ std::string seedTag(const SweepSpec& spec, std::uint64_t seed) {
 }  // namespace
 
 std::string SweepConfig::key() const {
-  std::string k = scenario;
-  if (scenario == "S3") k += "_b" + fmt(angle_deg);
+  std::string k = scenarioName(scenario);
+  if (scenarioFacts(scenario).sweeps_angle) k += "_b" + fmt(angle_deg);
   return k + "_" + berm + "_H" + fmt(height_m);
 }
 
@@ -190,7 +191,11 @@ SweepRunSummary readRunSummary(const std::string& file) {
   if (!y.isMap()) throw AssetError(file, "", "not a run result (expected a JSON object)");
   SweepRunSummary s;
   s.run = std::filesystem::path(file).parent_path().filename().string();
-  s.config.scenario = y.getString("scenario");
+  try {
+    s.config.scenario = parseScenario(y.getString("scenario"));
+  } catch (const std::invalid_argument& e) {
+    throw AssetError(file, "scenario", e.what());
+  }
   s.config.angle_deg = y.getDouble("angle_deg");
   s.config.berm = lowerBerm(y.getString("berm"));
   s.config.height_m = y.getDouble("height_m");
@@ -214,11 +219,12 @@ SweepRunSummary readRunSummary(const std::string& file) {
 std::vector<SweepConfig> sweepConfigs(const SweepSpec& spec) {
   validateSpec(spec);
   std::vector<SweepConfig> base;
-  for (const std::string& sc : spec.scenarios) {
-    std::vector<double> angles{sc == "S4" ? 0.0 : 90.0};
-    if (sc == "S3") angles = spec.s3_angles;
+  for (Scenario sc : spec.scenarios) {
+    const ScenarioFacts& f = scenarioFacts(sc);
+    const std::vector<double> angles = f.sweeps_angle ? spec.s3_angles : std::vector<double>{f.default_angle_deg};
     std::vector<std::string> berms = spec.berms;
-    if (berms.empty()) berms = sc == "S1" ? std::vector<std::string>{"tri"} : std::vector<std::string>{"tri", "tra1", "tra2"};
+    if (berms.empty())
+      berms = f.sweep_all_berms ? std::vector<std::string>{"tri", "tra1", "tra2"} : std::vector<std::string>{"tri"};
     for (double a : angles)
       for (const std::string& b : berms)
         for (double h : spec.heights) {
@@ -240,10 +246,10 @@ std::vector<SweepConfig> sweepConfigs(const SweepSpec& spec) {
   return out;
 }
 
-std::vector<double> sweepSpeeds(const SweepSpec& spec, const std::string& scenario) {
+std::vector<double> sweepSpeeds(const SweepSpec& spec, Scenario scenario) {
   std::vector<double> v = spec.speeds;
   if (v.empty()) {
-    const double lo = scenario == "S1" ? 5.0 : 10.0, hi = scenario == "S1" ? 30.0 : 70.0;
+    const double lo = scenarioFacts(scenario).sweep_speed_min_kmh, hi = scenarioFacts(scenario).sweep_speed_max_kmh;
     for (int i = 0; lo + i * spec.speed_step_kmh <= hi + 1e-9; ++i) v.push_back(lo + i * spec.speed_step_kmh);
   }
   std::sort(v.begin(), v.end());
@@ -345,7 +351,7 @@ void setSpreads(std::vector<CriticalRow>& rows) {
 }  // namespace
 
 std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& runs,
-                                            const std::function<double(const std::string&)>& max_speed_kmh) {
+                                            const std::function<double(Scenario)>& max_speed_kmh) {
   std::vector<std::string> order;
   std::map<std::string, std::map<std::uint64_t, RunGroup>> groups;  // key -> seed -> runs
   for (const SweepRunSummary& r : runs) {
@@ -376,7 +382,7 @@ std::string resultsCsv(const std::vector<SweepRunSummary>& runs) {
        "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s,seed\n";
   for (const SweepRunSummary& r : runs) {
     const std::string run = r.run.empty() ? sweepRunDir(SweepSpec(), r.config, r.speed_kmh).substr(5) : r.run;
-    o << run << "," << r.config.scenario << "," << csvNum(r.config.angle_deg)
+    o << run << "," << scenarioName(r.config.scenario) << "," << csvNum(r.config.angle_deg)
       << "," << r.config.berm << "," << csvNum(r.config.height_m) << "," << csvNum(r.top_width_m) << ","
       << csvNum(r.speed_kmh) << "," << r.resolution << "," << r.particles << "," << (r.stopped ? 1 : 0) << ","
       << (r.passed_c1 ? 1 : 0) << "," << (r.c2_applies ? (r.passed_c2 ? "1" : "0") : "") << ","
@@ -393,7 +399,7 @@ std::string criticalVelocitiesCsv(const std::vector<CriticalRow>& rows) {
        "max_modelled_kmh,runs,resolution,particles,seed,seeds,seeds_interpolated,mean_kmh,min_kmh,max_kmh,mean_kind\n";
   for (const CriticalRow& r : rows) {
     const SeedSpread& sp = r.spread;
-    o << r.config.scenario << "," << csvNum(r.config.angle_deg) << "," << r.config.berm << ","
+    o << scenarioName(r.config.scenario) << "," << csvNum(r.config.angle_deg) << "," << r.config.berm << ","
       << csvNum(r.config.height_m) << "," << csvNum(r.top_width_m) << "," << r.criterion << "," << csvNum(r.line_x_m)
       << "," << csvNum(r.cv.kmh) << "," << r.cv.kindName() << "," << csvNum(r.cv.lo_kmh) << "," << csvNum(r.cv.hi_kmh)
       << "," << csvNum(r.max_modelled_kmh) << "," << r.runs << "," << r.resolution << "," << r.particles << ","
@@ -778,7 +784,7 @@ class SweepRunner {
   }
 
   std::vector<CriticalRow> criticalLocked(const std::vector<SweepRunSummary>& done) const {
-    return criticalVelocities(done, [this](const std::string& sc) { return sweepSpeeds(spec_, sc).back(); });
+    return criticalVelocities(done, [this](Scenario sc) { return sweepSpeeds(spec_, sc).back(); });
   }
 
   void writeTablesLocked() {

@@ -189,7 +189,7 @@ std::string taskListYaml(const SweepSpec& spec, SweepTask::Kind kind, const std:
     << "kind: " << (kind == SweepTask::Kind::Berm ? "berm" : "run") << "\n"
     << "tasks:\n";
   for (const SweepTask& t : tasks) {
-    o << "  - {scenario: " << t.config.scenario << ", angle_deg: " << fmt(t.config.angle_deg)
+    o << "  - {scenario: " << scenarioName(t.config.scenario) << ", angle_deg: " << fmt(t.config.angle_deg)
       << ", berm: " << t.config.berm << ", height_m: " << fmt(t.config.height_m) << ", seed: " << t.config.seed;
     if (kind == SweepTask::Kind::Run) o << ", speed_kmh: " << fmt(t.speed_kmh);
     o << "}  # " << t.name(spec) << "\n";
@@ -221,7 +221,11 @@ TaskList readTaskList(const std::string& file) {
     n.checkKeys({"scenario", "angle_deg", "berm", "height_m", "seed", "speed_kmh"});
     SweepTask task;
     task.kind = t.kind;
-    task.config.scenario = n.getString("scenario");
+    try {
+      task.config.scenario = parseScenario(n.getString("scenario"), true);
+    } catch (const std::invalid_argument& e) {
+      throw AssetError(file, n.path(), e.what());
+    }
     task.config.angle_deg = n.getDouble("angle_deg");
     task.config.berm = n.getString("berm");
     task.config.height_m = n.getDouble("height_m");
@@ -241,7 +245,7 @@ TaskList readTaskList(const std::string& file) {
     check.berms = {task.config.berm};
     check.heights = {task.config.height_m};
     check.seeds = {task.config.seed};
-    if (task.config.scenario == "S3") check.s3_angles = {task.config.angle_deg};
+    if (scenarioFacts(task.config.scenario).sweeps_angle) check.s3_angles = {task.config.angle_deg};
     if (t.kind == SweepTask::Kind::Run) check.speeds = {task.speed_kmh};
     try {
       sweepConfigs(check);
@@ -493,7 +497,7 @@ SweepCollection collectSweep(const std::string& out_dir_in, const CommandRunner&
   std::vector<std::string> files;
   for (const fs::directory_entry& e : fs::directory_iterator(fs::path(out_dir) / "runs", ec))
     if (fileExists((e.path() / "result.json").string())) files.push_back((e.path() / "result.json").string());
-  std::map<std::string, double> top_speed;  // per scenario
+  std::map<Scenario, double> top_speed;
   for (const std::string& f : files) {
     col.runs.push_back(readRunSummary(f));
     col.runs.back().config.seed = sweepRunSeed(spec, col.runs.back().run);
@@ -569,7 +573,7 @@ SweepCollection collectSweep(const std::string& out_dir_in, const CommandRunner&
     msg += st != ended[job].end() ? "ended " + st->second + " without a result" : "is no longer queued and left no result";
     col.failures.push_back({name, msg, log});
   }
-  col.critical = criticalVelocities(col.runs, [&top_speed](const std::string& sc) {
+  col.critical = criticalVelocities(col.runs, [&top_speed](Scenario sc) {
     const auto it = top_speed.find(sc);
     return it == top_speed.end() ? 0.0 : it->second;
   });

@@ -66,7 +66,7 @@ expect_fast() {
   fi
 }
 
-expect 2 "--scenario must be S1, S2, S3 or S4" -- run --scenario S7 --out r
+expect 2 "--scenario must be S1, S2, S3, S4 or back-analysis" -- run --scenario S7 --out r
 expect 2 "--height must be in" -- run --height -1 --out r
 expect 2 "--speed-kmh must be in (0, 200]" -- run --speed-kmh 250 --out r
 expect 2 "--angle-deg must be in \[0, 90\]" -- run --scenario S3 --angle-deg 95 --out r
@@ -166,9 +166,9 @@ expect_fast 2 "--seed must be an integer in \[0, 9000000000000000\], got '-1'" -
 expect_fast 2 "--seed must be an integer in \[0, 9000000000000000\], got '2.5'" -- run --seed 2.5 --out r
 expect_fast 2 "--seed must be an integer in \[0, 9000000000000000\], got '1e30'" -- sweep --seed 1e30 --out s
 expect_fast 2 "--seed must be an integer in \[0, 9000000000000000\], got '9000000000000001'" -- validate berm-relax --seed 9000000000000001
-expect_fast 2 "--scenario must be S1, S2, S3 or S4, got 'Z2'" -- run --scenario Z2 --out r
-expect_fast 2 "--scenario must be S1, S2, S3 or S4, got 's2'" -- run --scenario s2 --out r
-expect_fast 2 "--scenario must be S1, S2, S3 or S4, got '2'" -- run --scenario 2 --out r
+expect_fast 2 "--scenario must be S1, S2, S3, S4 or back-analysis, got 'Z2'" -- run --scenario Z2 --out r
+expect_fast 2 "--scenario must be S1, S2, S3, S4 or back-analysis, got 's2'" -- run --scenario s2 --out r
+expect_fast 2 "--scenario must be S1, S2, S3, S4 or back-analysis, got '2'" -- run --scenario 2 --out r
 mkfifo inputs/fifo
 expect_fast 2 "--berm-file: 'inputs/fifo' is not a regular file" -- run --berm-file inputs/fifo --out r
 expect_fast 3 "inputs/fifo: is not a regular file" -- run --file inputs/fifo --out r

@@ -32,27 +32,28 @@ WheelTrack track(const char* name, double x0, double x_touch, double x_stop, dou
 TEST(Criteria, LinesPerGeometryAndScenario) {
   // Triangle: C1 the centreline, C2 the far toe (W / 2 = H / tan 40 deg).
   const BermGeometry tri = bermGeometry("Tri", 2, 30);
-  CriteriaLines l = criteriaLines(tri, "S2");
+  CriteriaLines l = criteriaLines(tri, Scenario::S2);
   EXPECT_EQ(l.c1_x, 0.0);
   EXPECT_NEAR(l.c2_x, 2.0 / std::tan(40.0 * M_PI / 180.0), 1e-12);
   EXPECT_TRUE(l.c2_applies);
   // Trapezium: C1 the far edge of the crest flat.
   for (const char* type : {"Tra1", "Tra2"}) {
     const BermGeometry g = bermGeometry(type, 3, 30);
-    l = criteriaLines(g, "S3");
+    l = criteriaLines(g, Scenario::S3);
     EXPECT_DOUBLE_EQ(l.c1_x, 0.5 * g.top_width) << type;
     EXPECT_DOUBLE_EQ(l.c2_x, 0.5 * g.baseWidth()) << type;
   }
   // S1: only C1.
-  EXPECT_FALSE(criteriaLines(tri, "S1").c2_applies);
+  EXPECT_FALSE(criteriaLines(tri, Scenario::S1).c2_applies);
+  // The back analysis reverses as S1 does: only C1.
+  EXPECT_FALSE(criteriaLines(tri, Scenario::BackAnalysis).c2_applies);
   // A configurable C1 line.
-  EXPECT_EQ(criteriaLines(bermGeometry("Tra2", 4, 60), "S4", -0.5).c1_x, -0.5);
-  EXPECT_THROW(criteriaLines(tri, "S5"), std::invalid_argument);
+  EXPECT_EQ(criteriaLines(bermGeometry("Tra2", 4, 60), Scenario::S4, -0.5).c1_x, -0.5);
 }
 
 TEST(Criteria, WheelTracksAgainstEachLine) {
   const BermGeometry tri = bermGeometry("Tri", 2, 30);  // C1 0, C2 2.383
-  const CriteriaLines lines = criteriaLines(tri, "S2");
+  const CriteriaLines lines = criteriaLines(tri, Scenario::S2);
   const double toe = -0.5 * tri.baseWidth();
   // Stops before the centreline: neither criterion.
   CriteriaResult r = evaluateCriteria({track("a", -10, toe, -0.3, 0.5), track("b", -12, toe, -2.0, 0.2)}, lines);
@@ -73,15 +74,15 @@ TEST(Criteria, WheelTracksAgainstEachLine) {
   EXPECT_TRUE(r.passed_c1);
   EXPECT_TRUE(r.passed_c2);
   // S1 never reports C2.
-  r = evaluateCriteria({track("a", -10, toe, 3.0, 1.5)}, criteriaLines(tri, "S1"));
+  r = evaluateCriteria({track("a", -10, toe, 3.0, 1.5)}, criteriaLines(tri, Scenario::S1));
   EXPECT_TRUE(r.passed_c1);
   EXPECT_FALSE(r.passed_c2);
   // Trapezium Tra1 H 3: C1 at +0.5 m. A wheel at +0.3 m has crossed the
   // centreline but not C1.
   const BermGeometry tra = bermGeometry("Tra1", 3, 30);
-  r = evaluateCriteria({track("a", -10, -0.5 * tra.baseWidth(), 0.3, 1.0)}, criteriaLines(tra, "S2"));
+  r = evaluateCriteria({track("a", -10, -0.5 * tra.baseWidth(), 0.3, 1.0)}, criteriaLines(tra, Scenario::S2));
   EXPECT_FALSE(r.passed_c1);
-  r = evaluateCriteria({track("a", -10, -0.5 * tra.baseWidth(), 0.6, 1.0)}, criteriaLines(tra, "S2"));
+  r = evaluateCriteria({track("a", -10, -0.5 * tra.baseWidth(), 0.6, 1.0)}, criteriaLines(tra, Scenario::S2));
   EXPECT_TRUE(r.passed_c1);
   EXPECT_FALSE(r.passed_c2);
   // A wheel that never touches: no displacement or climb is counted.
@@ -92,7 +93,7 @@ TEST(Criteria, WheelTracksAgainstEachLine) {
 }
 
 TEST(Criteria, RejectsBadTracks) {
-  const CriteriaLines lines = criteriaLines(bermGeometry("Tri", 2, 30), "S2");
+  const CriteriaLines lines = criteriaLines(bermGeometry("Tri", 2, 30), Scenario::S2);
   EXPECT_THROW(evaluateCriteria({}, lines), std::invalid_argument);
   WheelTrack empty;
   empty.name = "empty";

@@ -64,7 +64,7 @@ void toFormat1(const std::string& file) {
 
 ScenarioSpec s1(double kmh, const std::string& berm_file) {
   ScenarioSpec s;
-  s.scenario = "S1";
+  s.scenario = Scenario::S1;
   s.speed_kmh = kmh;
   s.berm = bermGeometry("Tri", 2.0, 10.0);
   s.psd_scale = 2.0;
@@ -161,7 +161,7 @@ TEST(Scenario, EachScenarioReleasesTheTruckAsSectionSixSays) {
   const double v = 20.0 / 3.6;
   for (const Case& c : cases) {
     ScenarioSpec spec = s1(20.0, file);
-    spec.scenario = c.scenario;
+    spec.scenario = parseScenario(c.scenario);
     spec.angle_deg = c.beta_deg;
     spec.threads = 1;
     ScenarioRun run(spec);
@@ -236,10 +236,7 @@ TEST(Scenario, BackAnalysisBermIsTheFullScaleTest) {
 }
 
 TEST(Scenario, RejectsBadSpecs) {
-  ScenarioSpec s = s1(10.0, "");
-  s.scenario = "S7";
-  EXPECT_THROW(runScenario(s), std::invalid_argument);
-  s = s1(250.0, "");
+  ScenarioSpec s = s1(250.0, "");
   EXPECT_THROW(runScenario(s), std::invalid_argument);
   s = s1(10.0, "");
   s.angle_deg = 95.0;
@@ -406,7 +403,7 @@ TEST(Scenario, TheResolutionOfABermFileRunIsTheFilesPsdScale) {
 // control character in them made the JSON invalid.
 TEST(Scenario, ResultJsonEscapesEveryControlCharacter) {
   ScenarioResult r;
-  r.scenario = "S2";
+  r.scenario = Scenario::S2;
   r.berm = "Tri\x01\ttab\nline\"q\\b\x1f\x7f";
   r.resolution = "coarse";
   const std::string json = scenarioJson(r);
@@ -460,7 +457,7 @@ TEST(Scenario, ABermFileMadeWithOtherGenerationParametersIsRefused) {
 TEST(Scenario, ResolutionPresetsNameTheirPsdScale) {
   for (const ResolutionPreset& p : kResolutionPresets) {
     EXPECT_EQ(resolutionLabel(resolutionPsdScale(p.name)), p.name);
-    const ScenarioSpec s = studyScenarioSpec("S1", "tri", 2.0, 10.0, p.name);
+    const ScenarioSpec s = studyScenarioSpec(Scenario::S1, "tri", 2.0, 10.0, p.name);
     EXPECT_EQ(s.psd_scale, p.psd_scale);
     EXPECT_NEAR(s.psd.d.back(), 0.7 * p.psd_scale, 1e-12) << p.name;
   }

@@ -29,7 +29,7 @@ namespace {
 
 SweepSpec smallSweep(const std::string& out) {
   SweepSpec s;
-  s.scenarios = {"S1", "S2"};
+  s.scenarios = {Scenario::S1, Scenario::S2};
   s.berms = {"tri", "tra1"};
   s.heights = {2.0, 3.0};
   s.speeds = {5, 10, 15, 20, 25, 30, 35, 40, 45, 50};
@@ -49,23 +49,23 @@ TEST(Sweep, Table9Configurations) {
   EXPECT_EQ(c[12].key(), "S3_b10_tri_H2");
   EXPECT_EQ(c.back().key(), "S4_tra2_H4");
   EXPECT_EQ(c.back().angle_deg, 0.0);
-  EXPECT_EQ(sweepSpeeds(s, "S1"), (std::vector<double>{5, 10, 15, 20, 25, 30}));
-  EXPECT_EQ(sweepSpeeds(s, "S2").size(), 13u);  // 10-70 in 5 km/h steps
-  EXPECT_EQ(sweepSpeeds(s, "S2").back(), 70.0);
+  EXPECT_EQ(sweepSpeeds(s, Scenario::S1), (std::vector<double>{5, 10, 15, 20, 25, 30}));
+  EXPECT_EQ(sweepSpeeds(s, Scenario::S2).size(), 13u);  // 10-70 in 5 km/h steps
+  EXPECT_EQ(sweepSpeeds(s, Scenario::S2).back(), 70.0);
   // S3 and S4 share the 60 m berm of a geometry; S1 and S2 the 30 m one.
   EXPECT_EQ(sweepBermFile(s, c[12]), "berms/tri_H2_L60.berm");
   EXPECT_EQ(c[30].key(), "S4_tri_H2");
   EXPECT_EQ(sweepBermFile(s, c[30]), sweepBermFile(s, c[12]));
   EXPECT_EQ(sweepBermFile(s, c.front()), sweepBermFile(s, c[3]));
   const ScenarioSpec r = sweepRunSpec(s, c[12], 25);
-  EXPECT_EQ(r.scenario, "S3");
+  EXPECT_EQ(r.scenario, Scenario::S3);
   EXPECT_EQ(r.angle_deg, 10.0);
   EXPECT_EQ(r.berm.length, 60.0);
   EXPECT_EQ(r.psd_scale, kCoarsePsdScale);
   EXPECT_EQ(r.berm_file, "unused/berms/tri_H2_L60.berm");
 
   SweepSpec bad = s;
-  bad.scenarios = {"S5"};
+  bad.scenarios = {Scenario::BackAnalysis};  // not one of the study's
   EXPECT_THROW(sweepConfigs(bad), std::invalid_argument);
   bad = s;
   bad.heights = {-1};
@@ -147,7 +147,7 @@ TEST(Sweep, CriticalVelocitiesFromASyntheticCurveAndSkipsAbovePassing) {
 /// smallSweep with one configuration: S2 on the Tri H = 2 m berm.
 SweepSpec oneConfigSweep(const std::string& out) {
   SweepSpec s = smallSweep(out);
-  s.scenarios = {"S2"};
+  s.scenarios = {Scenario::S2};
   s.berms = {"tri"};
   s.heights = {2.0};
   return s;

@@ -115,7 +115,7 @@ SlurmOptions slurmOptions() {
 
 SweepSpec oneConfig(const std::string& out) {
   SweepSpec s;
-  s.scenarios = {"S2"};
+  s.scenarios = {Scenario::S2};
   s.berms = {"tri"};
   s.heights = {2.0};
   s.speeds = {10, 20, 30, 40, 50};

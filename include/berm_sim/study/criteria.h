@@ -18,20 +18,20 @@
 
 #include "berm_sim/core/math.h"
 #include "berm_sim/study/berm.h"
+#include "berm_sim/study/scenario_table.h"
 
 namespace berm_sim {
 
 struct CriteriaLines {
   double c1_x = 0.0;        // [m], berm frame
   double c2_x = 0.0;        // [m]
-  bool c2_applies = true;   // false in S1
+  bool c2_applies = true;   // false in S1 and the back analysis (ScenarioFacts::c2_applies)
 };
 
-/// The lines of `geometry` (a triangle when top_width == 0) for `scenario`
-/// ("S1" ... "S4", or "back-analysis"). A finite `c1_override` replaces the
-/// C1 line. Throws std::invalid_argument for an unknown scenario or a bad
-/// geometry.
-CriteriaLines criteriaLines(const BermGeometry& geometry, const std::string& scenario,
+/// The lines of `geometry` (a triangle when top_width == 0) for `scenario`.
+/// A finite `c1_override` replaces the C1 line. Throws std::invalid_argument
+/// for a bad geometry.
+CriteriaLines criteriaLines(const BermGeometry& geometry, Scenario scenario,
                             double c1_override = std::numeric_limits<double>::infinity());
 
 /// One output sample of a wheel: time, centre in the berm frame, and whether

@@ -43,14 +43,15 @@
 #include "berm_sim/assets/robot_model.h"
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/criteria.h"
+#include "berm_sim/study/scenario_table.h"
 
 namespace berm_sim {
 
 struct ScenarioSpec {
-  std::string scenario = "S2";    // S1, S2, S3, S4, back-analysis
+  Scenario scenario = Scenario::S2;
   BermGeometry berm;              // type, H, B, L (batter 40 deg)
   double speed_kmh = 20.0;        // approach (travel) speed
-  double angle_deg = std::numeric_limits<double>::quiet_NaN();  // beta; NaN: 90 (S1, S2), 30 (S3), 0 (S4)
+  double angle_deg = std::numeric_limits<double>::quiet_NaN();  // beta; NaN: the scenario's default_angle_deg
   double skid_ratio = 0.5;        // S4
   std::string load_state = "loaded";
   std::string resolution = "coarse";  // recorded; the PSD below is what is used
@@ -94,7 +95,8 @@ struct ChassisSample {
 };
 
 struct ScenarioResult {
-  std::string scenario, berm;     // berm: geometry type
+  Scenario scenario = Scenario::S2;
+  std::string berm;               // geometry type
   double height_m = 0.0, top_width_m = 0.0, length_m = 0.0, base_width_m = 0.0;
   double speed_kmh = 0.0, angle_deg = 0.0, skid_ratio = 0.0;
   std::string resolution;
@@ -179,12 +181,13 @@ std::string resolutionLabel(double psd_scale);
 
 /// The spec of a study run (`berm_sim run`, `berm_sim sweep`): berm "tri",
 /// "tra1" or "tra2" (Table 8: top width 0, 1, 2 m, batter 40 deg), length
-/// length_m or, for length_m <= 0, 30 m for S1/S2 and 60 m for S3/S4;
+/// length_m or, for length_m <= 0, the scenario's default_length_m (30 m
+/// for S1/S2, 60 m for S3/S4);
 /// resolution a preset of kResolutionPresets (the study's PSD,
 /// config/psd/waste_rock.yaml, scaled by its psd_scale). The other fields keep
 /// their defaults. Throws std::invalid_argument for an unknown berm or
 /// resolution, AssetError if the PSD file is bad.
-ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& berm, double height_m,
+ScenarioSpec studyScenarioSpec(Scenario scenario, const std::string& berm, double height_m,
                                double speed_kmh, const std::string& resolution, double length_m = 0.0);
 
 /// Generates the spec's berm (mould fill and relaxation, berm.h, at the spec's

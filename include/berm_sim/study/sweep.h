@@ -52,7 +52,7 @@ namespace berm_sim {
 /// One configuration: scenario, approach angle, berm geometry and height, on
 /// one berm realisation (seed).
 struct SweepConfig {
-  std::string scenario;    // S1, S2, S3, S4
+  Scenario scenario = Scenario::S2;  // one of the study's (ScenarioFacts::in_study)
   double angle_deg = 90;   // beta
   std::string berm;        // tri, tra1, tra2
   double height_m = 2.0;
@@ -89,7 +89,7 @@ SweepRunSummary runSummary(const ScenarioResult& r);
 SweepRunSummary readRunSummary(const std::string& result_json);
 
 struct SweepSpec {
-  std::vector<std::string> scenarios{"S1", "S2", "S3", "S4"};
+  std::vector<Scenario> scenarios{Scenario::S1, Scenario::S2, Scenario::S3, Scenario::S4};
   /// Berm geometries; empty: Table 9's (S1 tri; S2-S4 tri, tra1, tra2).
   std::vector<std::string> berms;
   std::vector<double> heights{2.0, 3.0, 4.0};
@@ -99,7 +99,7 @@ struct SweepSpec {
   double speed_step_kmh = 5.0;
   std::vector<double> s3_angles{10.0, 30.0};  // beta of S3 [deg]
   std::string resolution = "coarse";
-  double length_m = 0.0;  // berm length; <= 0: 30 m S1/S2, 60 m S3/S4
+  double length_m = 0.0;  // berm length; <= 0: the scenario's default_length_m (30 m S1/S2, 60 m S3/S4)
   /// The berm realisations: each configuration runs on the berm of each seed.
   std::vector<std::uint64_t> seeds{1};
   /// The seed whose berm and run files carry no "_s<n>" in their names: 1,
@@ -123,7 +123,7 @@ struct SweepSpec {
 /// for S3, no seeds or a seed given twice.
 std::vector<SweepConfig> sweepConfigs(const SweepSpec& spec);
 /// The speeds of a scenario [km/h], ascending.
-std::vector<double> sweepSpeeds(const SweepSpec& spec, const std::string& scenario);
+std::vector<double> sweepSpeeds(const SweepSpec& spec, Scenario scenario);
 /// The spec of one run (its berm_file set to the configuration's berm).
 ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double speed_kmh);
 /// The berm file of a configuration, relative to out_dir
@@ -161,7 +161,7 @@ struct CriticalRow {
 /// seeds. max_modelled_kmh of a configuration: the largest of its runs'
 /// speeds (over all seeds) and `max_speed_kmh(scenario)` when given.
 std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& runs,
-                                            const std::function<double(const std::string&)>& max_speed_kmh = {});
+                                            const std::function<double(Scenario)>& max_speed_kmh = {});
 
 /// CSV texts (a header line, then one line per row).
 std::string resultsCsv(const std::vector<SweepRunSummary>& runs);
