@@ -278,6 +278,10 @@ if(BERM_SIM_TESTING)
   target_link_libraries(test_core PRIVATE berm_sim_core)
   target_compile_definitions(test_core PRIVATE
     BERM_SIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  # No function in src/ over 150 lines (issue #31), by pmccabe's count
+  # (scripts/setup-deps tools); the script lists the offenders.
+  add_test(NAME style.function_length COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-function-length)
+  set_tests_properties(style.function_length PROPERTIES TIMEOUT 120)
 
   if(NOT BERM_SIM_CORE_ONLY)
     foreach(layer assets study render)

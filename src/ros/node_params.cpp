@@ -87,7 +87,7 @@ void validateNodeParams(const NodeParams& p) {
   require(std::isfinite(p.height) && std::isfinite(p.speed_kmh) && std::isfinite(p.angle_deg) &&
               std::isfinite(p.top_width) && std::isfinite(p.length) && std::isfinite(p.max_time) && std::isfinite(p.h),
           "numbers must be finite (height, top_width, speed_kmh, angle_deg, length, max_time, h)");
-  require(p.scenario == "S1" || p.scenario == "S2" || p.scenario == "S3" || p.scenario == "S4",
+  require(isScenarioName(p.scenario, true),
           "~scenario must be S1, S2, S3 or S4, got '" + p.scenario + "'");
   require(p.berm == "tri" || p.berm == "tra1" || p.berm == "tra2", "~berm must be tri, tra1 or tra2, got '" + p.berm + "'");
   require(p.height > 0.0 && p.height <= 10.0, "~height must be in (0, 10] m");
@@ -159,7 +159,7 @@ NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenar
 }
 
 ScenarioSpec specFromParams(const NodeParams& p) {
-  ScenarioSpec s = studyScenarioSpec(p.scenario, p.berm, p.height, p.speed_kmh, p.resolution, p.length);
+  ScenarioSpec s = studyScenarioSpec(parseScenario(p.scenario), p.berm, p.height, p.speed_kmh, p.resolution, p.length);
   if (p.top_width >= 0.0) s.berm.top_width = p.top_width;
   if (p.angle_deg >= 0.0) s.angle_deg = p.angle_deg;
   s.load_state = p.load;

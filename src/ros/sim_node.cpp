@@ -200,7 +200,7 @@ void SimNode::startRequested(RunRequest req) {
     }
     ScenarioSpec spec = prepareBerm(req);
     setState(berm_sim::NodeStatus::STARTING, "settling the truck and placing it");
-    ROS_INFO("berm_sim_node: %s run at %.1f km/h: settling the truck and placing it", spec.scenario.c_str(),
+    ROS_INFO("berm_sim_node: %s run at %.1f km/h: settling the truck and placing it", scenarioName(spec.scenario),
              spec.speed_kmh);
     auto run = std::make_unique<ScenarioRun>(spec);
     if (!keepGoing()) throw RunAborted("the node is shutting down");
@@ -322,7 +322,7 @@ void SimNode::installRun(const RunRequest& req, std::unique_ptr<ScenarioRun> run
   drive_torque_ = 0.0;  // a new run starts as the scenario's: neutral, no brake
   if (run_p_.render) {
     const RunRenderOptions ro = renderOptions(run_p_);
-    const std::string dir = run_p_.out_dir + "/" + spec_.scenario + "_" + std::to_string(runs_started_) + "_frames";
+    const std::string dir = run_p_.out_dir + "/" + scenarioName(spec_.scenario) + "_" + std::to_string(runs_started_) + "_frames";
     recorder_ = std::make_unique<FrameRecorder>(dir, *run_, ro);
     recorder_->on_frame = [this](const Image& img, const Camera& cam) { publishCamera(img, cam); };
     ROS_INFO("berm_sim_node: rendering frames into %s", dir.c_str());
