@@ -159,7 +159,11 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   }
   else if (n == "colour-by" || n == "color-by") o.ro.colour_by = v;
   else if (n == "fov") o.ro.fov_deg = number();
-  else if (n == "samples") o.ro.samples = static_cast<int>(number());
+  else if (n == "samples") {
+    const double x = number();  // checked before the cast: 1e30 does not fit an int
+    if (!(x >= 1 && x <= 16 && x == std::floor(x))) usageError("--samples must be an integer in 1-16");
+    o.ro.samples = static_cast<int>(x);
+  }
   else if (n == "eye" || n == "target") {
     double x, y, z;
     char tail = 0;

@@ -169,6 +169,7 @@ expect_fast 2 "--seed must be an integer in \[0, 9000000000000000\], got '900000
 expect_fast 2 "--scenario must be S1, S2, S3 or S4, got 'Z2'" -- run --scenario Z2 --out r
 expect_fast 2 "--scenario must be S1, S2, S3 or S4, got 's2'" -- run --scenario s2 --out r
 expect_fast 2 "--scenario must be S1, S2, S3 or S4, got '2'" -- run --scenario 2 --out r
+expect_fast 2 "--samples must be an integer in 1-16" -- run --samples 1e30 --render --out r
 mkfifo inputs/fifo
 expect_fast 2 "--berm-file: 'inputs/fifo' is not a regular file" -- run --berm-file inputs/fifo --out r
 expect_fast 3 "inputs/fifo: is not a regular file" -- run --file inputs/fifo --out r
