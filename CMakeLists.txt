@@ -21,6 +21,19 @@ if(BERM_SIM_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizers (make sanitize): every target of this build with ASan and UBSan.
+# Fuzzing (make fuzz): libFuzzer targets (test/fuzz/), clang only; implies
+# the sanitizers. Both go in a build folder of their own (build-asan).
+option(BERM_SIM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(BERM_SIM_FUZZ "Build the libFuzzer targets of test/fuzz (clang++)" OFF)
+if(BERM_SIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "BERM_SIM_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+endif()
+if(BERM_SIM_SANITIZE OR BERM_SIM_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
@@ -188,4 +201,9 @@ if(BUILD_TESTING)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cluster/slurm_sweep.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
     set_tests_properties(cluster.slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
   endif()
+endif()
+
+# --------------------------------------------------------------- fuzz ----
+if(BERM_SIM_FUZZ AND NOT BERM_SIM_CORE_ONLY)
+  add_subdirectory(test/fuzz)
 endif()

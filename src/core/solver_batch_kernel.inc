@@ -76,15 +76,23 @@ BERM_SIM_LANES void projectDisc(vd& x, vd& y, vd r) {
 
 /// Transposes the 4 x 4 block of rows r0..r3 into its columns c0..c3 (its
 /// own inverse): c_k[l] = r_l[k].
+// Lane shuffle of two vectors, lanes 0-3 from a, 4-7 from b: GCC's
+// __builtin_shuffle takes a mask vector, clang's __builtin_shufflevector the
+// indices (clang builds the sanitizer and fuzz targets); the same lanes either way.
+#if defined(__clang__)
+#define BERM_SIM_SHUFFLE(a, b, i, j, k, l) __builtin_shufflevector(a, b, i, j, k, l)
+#else
+#define BERM_SIM_SHUFFLE(a, b, i, j, k, l) __builtin_shuffle(a, b, vm{i, j, k, l})
+#endif
 BERM_SIM_LANES void transpose4(vd r0, vd r1, vd r2, vd r3, vd& c0, vd& c1, vd& c2, vd& c3) {
-  const vd t0 = __builtin_shuffle(r0, r1, vm{0, 4, 2, 6});
-  const vd t1 = __builtin_shuffle(r0, r1, vm{1, 5, 3, 7});
-  const vd t2 = __builtin_shuffle(r2, r3, vm{0, 4, 2, 6});
-  const vd t3 = __builtin_shuffle(r2, r3, vm{1, 5, 3, 7});
-  c0 = __builtin_shuffle(t0, t2, vm{0, 1, 4, 5});
-  c1 = __builtin_shuffle(t1, t3, vm{0, 1, 4, 5});
-  c2 = __builtin_shuffle(t0, t2, vm{2, 3, 6, 7});
-  c3 = __builtin_shuffle(t1, t3, vm{2, 3, 6, 7});
+  const vd t0 = BERM_SIM_SHUFFLE(r0, r1, 0, 4, 2, 6);
+  const vd t1 = BERM_SIM_SHUFFLE(r0, r1, 1, 5, 3, 7);
+  const vd t2 = BERM_SIM_SHUFFLE(r2, r3, 0, 4, 2, 6);
+  const vd t3 = BERM_SIM_SHUFFLE(r2, r3, 1, 5, 3, 7);
+  c0 = BERM_SIM_SHUFFLE(t0, t2, 0, 1, 4, 5);
+  c1 = BERM_SIM_SHUFFLE(t1, t3, 0, 1, 4, 5);
+  c2 = BERM_SIM_SHUFFLE(t0, t2, 2, 3, 6, 7);
+  c3 = BERM_SIM_SHUFFLE(t1, t3, 2, 3, 6, 7);
 }
 
 /// The two 32-byte halves of entity e's EntityMotion line, as four doubles
@@ -269,5 +277,6 @@ BERM_SIM_KERNEL_TARGET double sweep(SphereBatch* begin, SphereBatch* end, const 
 }
 
 #undef BERM_SIM_LANES
+#undef BERM_SIM_SHUFFLE
 
 }  // namespace BERM_SIM_KERNEL_NS

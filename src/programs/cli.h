@@ -18,11 +18,25 @@
 
 namespace berm_sim::cli {
 
+#ifdef BERM_SIM_USAGE_ERRORS_THROW
+/// What usageError throws in the fuzz target of the options
+/// (test/fuzz/fuzz_run_options.cpp), which must not exit.
+struct UsageError {
+  std::string message;
+};
+#endif
+
 /// Prints "berm_sim: <msg>", a blank line and the command's usage text to
-/// stderr and exits with status 2.
+/// stderr and exits with status 2 (built with BERM_SIM_USAGE_ERRORS_THROW:
+/// throws UsageError instead).
 [[noreturn]] inline void usageError(const std::string& msg, const char* usage) {
+#ifdef BERM_SIM_USAGE_ERRORS_THROW
+  (void)usage;
+  throw UsageError{msg};
+#else
   std::fprintf(stderr, "berm_sim: %s\n\n%s", msg.c_str(), usage);
   std::exit(2);
+#endif
 }
 
 /// A finite number, or a usage error naming the option.

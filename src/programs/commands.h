@@ -6,6 +6,15 @@ namespace berm_sim {
 /// `berm_sim run ...`: one truck-berm scenario run (run_command.cpp).
 int runCommand(int argc, char** argv);
 
+/// Reads run's options (--file, then the command line) and checks them as
+/// runCommand does before any work, and returns; false for --help. A bad
+/// option is a usage error (cli.h). For the fuzz target of the --file YAML.
+bool checkRunOptions(int argc, char** argv);
+
+/// The same for sweep's options: parsed, checked and expanded into the
+/// sweep's runs (the sweep folder is not looked at).
+bool checkSweepOptions(int argc, char** argv);
+
 /// `berm_sim sweep ...`: speed sweeps, critical velocities, design charts (sweep_command.cpp).
 int sweepCommand(int argc, char** argv);
 

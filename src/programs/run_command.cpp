@@ -216,15 +216,26 @@ void check(const RunOptions& o) {
   }
 }
 
-}  // namespace
-
-int runCommand(int argc, char** argv) {
-  RunOptions o;
+/// The options from --file and the command line, checked; false for --help.
+bool readOptions(int argc, char** argv, RunOptions& o) {
   // A --file is read first, so that the command line overrides it.
   if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render", "profile"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
-    return 0;
+    return false;
   check(o);
+  return true;
+}
+
+}  // namespace
+
+bool checkRunOptions(int argc, char** argv) {
+  RunOptions o;
+  return readOptions(argc, argv, o);
+}
+
+int runCommand(int argc, char** argv) {
+  RunOptions o;
+  if (!readOptions(argc, argv, o)) return 0;
   // A berm file's PSD scale, not --resolution, says the run's resolution
   // (the header only: the file is read in full by the run).
   const std::string resolution =

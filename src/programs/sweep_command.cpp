@@ -445,26 +445,25 @@ void announce(const SweepOptions& o, const std::vector<SweepConfig>& configs) {
   }
 }
 
-}  // namespace
-
-int sweepCommand(int argc, char** argv) {
-  SweepOptions o;
+/// The options from --file and the command line, checked and (unless
+/// --collect) expanded into `configs`; the sweep folder is the caller's to
+/// check. False for --help.
+bool readOptions(int argc, char** argv, SweepOptions& o, std::vector<SweepConfig>& configs) {
   if (!cli::parseOptions(argc, argv, kSweepUsage,
                          {"all-speeds", "retry-failed", "no-charts", "dry-run", "collect", "wait"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
-    return 0;
+    return false;
   SweepSpec& s = o.spec;
   if (s.out_dir.empty()) s.out_dir = "sweeps/" + s.resolution;
   if (o.collect) {
     if (o.backend == "slurm" || o.wait || o.dry_run) usageError("--collect only reads the folder: no --backend slurm, --wait or --dry-run");
-    return collect(o);
+    return true;
   }
   if (o.backend == "local" && o.wait) usageError("--wait is for --backend slurm");
   if (o.backend == "slurm") {
     o.slurm.berm_sim = selfExecutable();
     try {
       validateSlurmOptions(o.slurm);
-      checkSlurmSweepFolder(s.out_dir);
     } catch (const std::invalid_argument& e) {
       usageError(e.what());
     }
@@ -473,11 +472,34 @@ int sweepCommand(int argc, char** argv) {
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     s.jobs = std::max(1, static_cast<int>(cores) / s.threads_per_run);
   }
-  std::vector<SweepConfig> configs;
   try {
     configs = sweepConfigs(s);
   } catch (const std::invalid_argument& e) {
     usageError(std::string(e.what()).substr(7));  // without "sweep: "
+  }
+  return true;
+}
+
+}  // namespace
+
+bool checkSweepOptions(int argc, char** argv) {
+  SweepOptions o;
+  std::vector<SweepConfig> configs;
+  return readOptions(argc, argv, o, configs);
+}
+
+int sweepCommand(int argc, char** argv) {
+  SweepOptions o;
+  std::vector<SweepConfig> configs;
+  if (!readOptions(argc, argv, o, configs)) return 0;
+  SweepSpec& s = o.spec;
+  if (o.collect) return collect(o);
+  if (o.backend == "slurm") {
+    try {
+      checkSlurmSweepFolder(s.out_dir);
+    } catch (const std::invalid_argument& e) {
+      usageError(e.what());
+    }
   }
   // The sweep folder is checked before anything runs (a local dry run
   // writes nothing, so it is not made then).

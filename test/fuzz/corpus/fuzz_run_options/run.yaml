@@ -1,0 +1,15 @@
+scenario: S1
+berm: tra1
+height: 1.5
+speed_kmh: 15
+resolution: medium
+max_time: 10
+seed: 3
+threads: 2
+json: yes
+render: no
+camera: free
+eye: 1,2,3
+target: 0,0,0
+size: 640x360
+samples: 2
