@@ -143,6 +143,11 @@ class XmlPreCheck {
 
   std::vector<std::string> joint_order;  // joint names in document order
 
+ private:
+  std::map<std::string, std::string> parent_link_;  // child link -> parent link
+
+ public:
+
   void run(const std::string& xml) {
     TiXmlDocument doc;
     doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
@@ -195,6 +200,39 @@ class XmlPreCheck {
              "link " + inQuotes(child) + " is already the child of joint " + inQuotes(p.first->second) +
                  " (a link has at most one parent)");
       }
+      parent_link_[child] = attr(j->FirstChildElement("parent"), "link");
+    }
+    checkNoLoop(joints, parent_of);
+  }
+
+  /// Refuses joints that close a loop (a -> b -> a): urdfdom would find no
+  /// root, and the shared pointers its tree keeps between the loop's links
+  /// would never be freed (LeakSanitizer, issue #30). Each link's parent
+  /// chain is walked once (0 unseen, 1 on the current walk, 2 done), so this
+  /// is linear in the links.
+  void checkNoLoop(const std::map<std::string, const TiXmlElement*>& joints,
+                   const std::map<std::string, std::string>& parent_of) const {
+    std::map<std::string, int> state;
+    for (const auto& start : parent_link_) {
+      std::vector<std::string> walk;
+      std::string at = start.first;
+      while (state[at] == 0) {
+        state[at] = 1;
+        walk.push_back(at);
+        const auto up = parent_link_.find(at);
+        if (up == parent_link_.end()) break;
+        at = up->second;
+        if (state[at] == 1) {
+          std::string loop = inQuotes(at);
+          for (auto it = std::find(walk.begin(), walk.end(), at) + 1; it != walk.end(); ++it) loop += " -> " + inQuotes(*it);
+          const std::string& joint = parent_of.at(walk.back());
+          fail("joint " + inQuotes(joint), joints.at(joint),
+               "the joints form a loop (each link, then its parent): " + loop + " -> " + inQuotes(at) +
+                   " (a tree has no loops; close loops with "
+               "truck.yaml's loop_joints)");
+        }
+      }
+      for (const std::string& l : walk) state[l] = 2;
     }
   }
 
@@ -687,6 +725,9 @@ RobotModel loadUrdf(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw AssetError(path, "", "URDF file not found");
   if (fs::is_directory(path, ec)) throw AssetError(path, "", "is a folder, not a URDF file");
+  // Checked before opening: a FIFO would block the open until a writer came,
+  // and /dev/zero would be read until memory ran out.
+  if (!fs::is_regular_file(path, ec)) throw AssetError(path, "", "is not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw AssetError(path, "", "URDF file cannot be read");
   std::ostringstream ss;

@@ -1,8 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <thread>
 
 #include "asset_test_util.h"
 #include "berm_sim/assets/package_path.h"
@@ -203,6 +209,25 @@ TEST_F(UrdfLoader, MissingFile) {
   EXPECT_TRUE(throwsAssetError([&] { loadUrdf(dataPath("urdf")); }, dataPath("urdf"), "", "is a folder"));
 }
 
+// A FIFO as the URDF is refused before it is opened (#30:
+// the loader opened it and waited for a writer; the YAML, berm and mesh
+// readers already refused it). On the old code the open blocks until the
+// thread below writes the FIFO's other end after 3 s.
+TEST_F(UrdfLoader, NotARegularFileIsRefusedWithoutOpeningIt) {
+  TempDir dir("urdf_fifo");
+  const std::string fifo = (dir.path() / "robot.urdf").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread unblock([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(throwsAssetError([&] { loadUrdf(fifo); }, fifo, "", "is not a regular file"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  unblock.join();
+}
+
 TEST_F(UrdfLoader, MalformedXml) {
   const std::string file = dataPath("urdf/bad_malformed.urdf");
   EXPECT_TRUE(throwsAssetError([&] { loadUrdf(file); }, file, "XML line ", "malformed XML"));
@@ -334,10 +359,23 @@ TEST_F(UrdfLoader, UrdfdomErrorsTheXmlCheckDoesNotCover) {
                "<visual><geometry><sphere radius=\"1\"/></geometry><material name=\"m\"><color rgba=\"1 0 x 1\"/></material></visual>"));
   EXPECT_TRUE(throwsAssetError([&] { loadUrdfString(xml, "c.urdf"); }, "c.urdf", "<robot>",
                                "urdfdom rejected the file: Material [m] has malformed color rgba values"));
-  // A cycle: no root.
+}
+
+// Joints that close a loop are refused before urdfdom sees them, naming the
+// loop (#30: urdfdom said "No root link found" and leaked the loop's links,
+// shared pointers pointing at each other: LeakSanitizer in the sanitizer job).
+TEST_F(UrdfLoader, AJointLoopIsRefusedNamingIt) {
   const std::string cycle = robot(linkWith("a", kInertial) + linkWith("b", kInertial) +
                                   R"(<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
                                      <joint name="k" type="fixed"><parent link="b"/><child link="a"/></joint>)");
-  EXPECT_TRUE(throwsAssetError([&] { loadUrdfString(cycle, "cycle.urdf"); }, "cycle.urdf", "<robot>",
-                               "No root link found"));
+  EXPECT_TRUE(throwsAssetError([&] { loadUrdfString(cycle, "cycle.urdf"); }, "cycle.urdf", "joint 'j'",
+                               "the joints form a loop (each link, then its parent): 'a' -> 'b' -> 'a'"));
+  // A loop beside a proper tree (root r): urdfdom would report two roots.
+  const std::string beside = robot(linkWith("r", kInertial) + linkWith("a", kInertial) + linkWith("b", kInertial) +
+                                   linkWith("c", kInertial) +
+                                   R"(<joint name="ra" type="fixed"><parent link="r"/><child link="a"/></joint>
+                                      <joint name="bc" type="fixed"><parent link="b"/><child link="c"/></joint>
+                                      <joint name="cb" type="fixed"><parent link="c"/><child link="b"/></joint>)");
+  EXPECT_TRUE(throwsAssetError([&] { loadUrdfString(beside, "beside.urdf"); }, "beside.urdf", "joint '",
+                               "the joints form a loop (each link, then its parent): 'b' -> 'c' -> 'b'"));
 }
