@@ -8,3 +8,7 @@ seed: 1               # berm sampling seed
 render_width: 960     # rendered frame size [px] (render:=true)
 render_height: 540
 # record_topics: [/tf, /berm_sim_node/wheel_states]   # recorded topics; absent: all
+# Bounds on every run, those a ~run_scenario request starts included
+# (docs/security.md); a request beyond one is refused naming it.
+max_sim_time_s: 600.0   # ~max_time and a request's max_time at most [s] (at most 600)
+max_particles: 1000000  # a berm file's particle count, or a generated berm's estimate, at most

@@ -16,6 +16,7 @@
 
 #include "berm_sim/SolverReport.h"
 #include "berm_sim/WheelStates.h"
+#include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/truck.h"
@@ -52,7 +53,11 @@ void validateParams(const NodeParams& p) {
                       [&](const ResolutionPreset& r) { return p.resolution == r.name; }),
           "~resolution must be " + resolutionNames() + ", got '" + p.resolution + "'");
   require(p.load == "loaded" || p.load == "empty", "~load must be loaded or empty");
-  require(p.max_time > 0.0 && p.max_time <= 600.0, "~max_time must be in (0, 600] s");
+  require(p.max_sim_time_s > 0.0 && p.max_sim_time_s <= 600.0, "~max_sim_time_s must be in (0, 600] s");
+  require(p.max_particles >= 1, "~max_particles must be at least 1");
+  char bound[96];
+  std::snprintf(bound, sizeof bound, "~max_time must be in (0, %g] s (~max_sim_time_s)", p.max_sim_time_s);
+  require(p.max_time > 0.0 && p.max_time <= p.max_sim_time_s, bound);
   require(p.h > 0.0 && p.h <= 0.01, "~h must be in (0, 0.01] s");
   require(p.iterations >= 1 && p.iterations <= 10000, "~iterations must be in [1, 10000]");
   require(p.threads >= 1 && p.threads <= 256, "~threads must be in [1, 256]");
@@ -65,6 +70,17 @@ void validateParams(const NodeParams& p) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("~camera/~render_fps/~render_width/~render_height: ") + e.what());
   }
+}
+
+/// The run's particles within ~max_particles: a berm file's count (from its
+/// header), or the estimate of the berm to generate (before generating it).
+void checkParticles(const NodeParams& p, const ScenarioSpec& s) {
+  const double n = s.berm_file.empty() ? estimatedBermParticles(s)
+                                       : static_cast<double>(readBermStateHeader(s.berm_file).particle_count);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "the run would have %.0f particles%s, more than ~max_particles (%d)", n,
+                s.berm_file.empty() ? " (estimated)" : "", p.max_particles);
+  require(n <= p.max_particles, buf);
 }
 
 }  // namespace
@@ -96,6 +112,7 @@ SimNode::SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   paused_ = !p_.autostart;
 
   spec_ = specFrom(p_);
+  checkParticles(p_, spec_);
   if (p_.record) openBag(p_.bag.empty() ? defaultBagName(p_.out_dir, p_.scenario, p_.berm, p_.height, p_.speed_kmh) : p_.bag);
   startRun(spec_);
   tf_static_->sendTransform(staticTransforms(now()));
@@ -119,6 +136,8 @@ void SimNode::readParams() {
   pnh_.param("length", p_.length, p_.length);
   pnh_.param<std::string>("berm_file", p_.berm_file, p_.berm_file);
   pnh_.param("max_time", p_.max_time, p_.max_time);
+  pnh_.param("max_sim_time_s", p_.max_sim_time_s, p_.max_sim_time_s);
+  pnh_.param("max_particles", p_.max_particles, p_.max_particles);
   pnh_.param("h", p_.h, p_.h);
   pnh_.param("iterations", p_.iterations, p_.iterations);
   pnh_.param("threads", p_.threads, p_.threads);
@@ -436,9 +455,11 @@ bool SimNode::onRunScenario(berm_sim::RunScenario::Request& req, berm_sim::RunSc
                 std::isfinite(p.top_width) && std::isfinite(p.length) && std::isfinite(p.max_time),
             "request: numbers must be finite");
     validateParams(p);
+    const ScenarioSpec spec = specFrom(p);
+    checkParticles(p, spec);
     const double t = clock_offset_ + run_->time();
     clock_offset_ = t + spec_.h;
-    startRun(specFrom(p));
+    startRun(spec);
     while (ros::ok() && !shutdown_requested_ && stepOnce()) {
     }
     if (!ended_) throw std::runtime_error("the node is shutting down");

@@ -19,6 +19,7 @@
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/core/trimesh.h"
 #include "berm_sim/study/package_files.h"
+#include "berm_sim/study/psd_sampler.h"
 #include "berm_sim/study/truck_scene.h"
 
 namespace berm_sim {
@@ -226,6 +227,16 @@ void checkScenarioBerm(const ScenarioSpec& spec, const std::string& file) {
                      "was generated with other parameters than this build generates the berm with (" + diff +
                          "); its runs would not be comparable with new ones: sweep into a new folder, or delete "
                          "the berm file and the runs made on it");
+}
+
+double estimatedBermParticles(const ScenarioSpec& spec) {
+  validate(spec);
+  BermSpec bs;
+  World::Settings gs;
+  scenarioBermSpec(spec, bs, gs);
+  bs.geometry.validate();
+  const double solid = bs.geometry.crossSection() * bs.geometry.length * bs.packing_guess;
+  return solid / numberMeanVolume(bs.psd);
 }
 
 std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file) {

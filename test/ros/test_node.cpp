@@ -16,6 +16,7 @@
 
 #include <signal.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -228,6 +229,26 @@ TEST(BermSimNode, RefusesBadRequests) {
   ASSERT_TRUE(ros::service::call(kNode + "/step", st));
   EXPECT_FALSE(st.response.success);  // not paused
   EXPECT_TRUE(trigger("pause"));      // still alive
+}
+
+// 6. A request beyond the node's bounds (~max_sim_time_s 60 s, ~max_particles
+//    20000 in node.test) is refused before it runs, naming the bound (#30:
+//    anyone who reaches the master could start runs of hours).
+TEST(BermSimNode, RefusesRequestsBeyondItsBounds) {
+  berm_sim::RunScenario rs;
+  rs.request.max_time = 61;
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  EXPECT_FALSE(rs.response.success);
+  EXPECT_NE(rs.response.message.find("~max_sim_time_s"), std::string::npos) << rs.response.message;
+  rs.request.max_time = 4;
+  rs.request.length = 200;  // ~51,000 particles at coarse, ~410,000 at full
+  rs.request.resolution = "full";
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
+  EXPECT_FALSE(rs.response.success);
+  EXPECT_NE(rs.response.message.find("~max_particles (20000)"), std::string::npos) << rs.response.message;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);  // nothing generated
+  EXPECT_TRUE(trigger("pause"));  // still alive
 }
 
 // 2. ~run_scenario gives the verdict and stopping position of the command

@@ -37,6 +37,9 @@ struct NodeParams {
   double height = 2.0, top_width = -1.0, speed_kmh = 30.0, angle_deg = -1.0, length = 0.0;
   std::string berm_file;
   double max_time = 20.0, h = 1e-3;
+  // Bounds on every run, a ~run_scenario request's included (docs/security.md):
+  double max_sim_time_s = 600.0;  // ~max_time and a request's max_time at most [s]
+  int max_particles = 1000000;    // a berm file's count, or a generated berm's estimate, at most
   int iterations = 100, threads = 1;
   std::uint64_t seed = 1;
   double output_rate = 100.0;    // /tf, /joint_states, ~wheel_states, ~solver_stats [Hz of sim time]

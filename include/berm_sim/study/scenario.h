@@ -193,6 +193,14 @@ ScenarioSpec studyScenarioSpec(const std::string& scenario, const std::string& b
 /// particle count. Throws like runScenario.
 std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& file);
 
+/// The particle count of the spec's berm, estimated without generating it:
+/// the solid volume generateBerm samples (mould volume x packing_guess,
+/// berm.h) over the PSD's number-mean particle volume (numberMeanVolume,
+/// psd_sampler.h), the count sampleDiametersForVolume expects. For bounds on
+/// requests (the node's ~max_particles) before hours of generation. A double:
+/// a silly spec may exceed any integer. Throws like validate(spec).
+double estimatedBermParticles(const ScenarioSpec& spec);
+
 /// The parameters generateScenarioBerm records in the berm file of `spec`
 /// (geometry, PSD, seed and the generation's notes: h, iterations,
 /// relaxation criterion), without generating anything.
