@@ -29,7 +29,10 @@ Psd loadPsd(const std::string& file) {
   p.file = file;
   p.name = root.getString("name");
   p.density = root.getDouble("density", 2600.0);
-  if (!(p.density > 0.0)) root.child("density").fail("must be > 0, got " + num(p.density));
+  if (!(p.density >= kPsdMinDensity && p.density <= kPsdMaxDensity)) {
+    root.child("density").fail("must be in [" + num(kPsdMinDensity) + ", " + num(kPsdMaxDensity) + "] kg/m^3, got " +
+                               num(p.density));
+  }
 
   const YamlNode points = root.child("points");
   if (!points.isSequence()) points.fail("expected a list of [diameter_m, mass_fraction] points");
@@ -41,7 +44,9 @@ Psd loadPsd(const std::string& file) {
     const std::array<double, 2> pt = items[i].asArray<2>();
     const double d = pt[0];
     const double f = pt[1];
-    if (!(d > 0.0)) items[i].fail("diameter must be > 0, got " + num(d));
+    if (!(d >= kPsdMinDiameter && d <= kPsdMaxDiameter)) {
+      items[i].fail("diameter must be in [" + num(kPsdMinDiameter) + ", " + num(kPsdMaxDiameter) + "] m, got " + num(d));
+    }
     if (f < 0.0 || f > 1.0) items[i].fail("mass fraction must be in [0, 1], got " + num(f));
     if (i > 0 && !(d > p.d.back())) {
       items[i].fail("diameters must increase: " + num(d) + " after " + num(p.d.back()));

@@ -73,8 +73,8 @@ TEST(Psd, ErrorsNameFileAndKey) {
        ""},
       {"one point", "points: [[0.1, 0]]\n", "points", "at least 2 points"},
       {"not a pair", "points: [[0.1, 0], [0.2, 1, 3]]\n", "points[1]", ""},
-      {"zero diameter", "points: [[0.0, 0], [0.2, 1]]\n", "points[0]", "diameter must be > 0"},
-      {"negative diameter", "points: [[-0.1, 0], [0.2, 1]]\n", "points[0]", "diameter must be > 0"},
+      {"zero diameter", "points: [[0.0, 0], [0.2, 1]]\n", "points[0]", "diameter must be in [1e-06, 100] m"},
+      {"negative diameter", "points: [[-0.1, 0], [0.2, 1]]\n", "points[0]", "diameter must be in [1e-06, 100] m"},
       {"non-increasing diameter", "points: [[0.1, 0], [0.3, 0.5], [0.3, 1]]\n", "points[2]",
        "diameters must increase"},
       {"decreasing fraction", "points: [[0.1, 0], [0.2, 0.6], [0.3, 0.5], [0.4, 1]]\n", "points[2]",
@@ -82,7 +82,7 @@ TEST(Psd, ErrorsNameFileAndKey) {
       {"not starting at 0", "points: [[0.1, 0.1], [0.2, 1]]\n", "points[0]", "first mass fraction must be 0"},
       {"not ending at 1", "points: [[0.1, 0], [0.2, 0.9]]\n", "points[1]", "last mass fraction must be 1"},
       {"fraction above 1", "points: [[0.1, 0], [0.2, 1.5]]\n", "points[1]", "in [0, 1]"},
-      {"zero density", "density: 0\npoints: [[0.1, 0], [0.2, 1]]\n", "density", "must be > 0"},
+      {"zero density", "density: 0\npoints: [[0.1, 0], [0.2, 1]]\n", "density", "must be in [100, 30000] kg/m^3"},
   };
   TempDir dir("psd_errors");
   int k = 0;
@@ -93,6 +93,29 @@ TEST(Psd, ErrorsNameFileAndKey) {
   }
   EXPECT_TRUE(throwsAssetError([&] { loadPsd(dir.path().string() + "/none.yaml"); },
                                dir.path().string() + "/none.yaml", "", ""));
+}
+
+// Diameters and the density are bounded to a physical range (#30, found by
+// the PSD fuzz target's check: a point at 1e-200 m was accepted, the
+// sampler's number weights (d^-3) overflowed and it drew NaN diameters; a
+// density of 1e-300 kg/m^3 was accepted too).
+TEST(Psd, DiametersAndDensityOutsideTheirPhysicalRangeAreRefused) {
+  const std::string head = "format: berm_sim_psd/1\nname: bad\n";
+  const BadCase cases[] = {
+      {"tiny diameter", "points: [[1e-200, 0], [1, 1]]\n", "points[0]", "diameter must be in [1e-06, 100] m, got 1e-200"},
+      {"huge diameter", "points: [[1, 0], [1e300, 1]]\n", "points[1]", "diameter must be in [1e-06, 100] m, got 1e+300"},
+      {"tiny density", "density: 1e-300\npoints: [[0.1, 0], [0.2, 1]]\n", "density", "must be in [100, 30000]"},
+      {"huge density", "density: 1e6\npoints: [[0.1, 0], [0.2, 1]]\n", "density", "must be in [100, 30000]"},
+  };
+  TempDir dir("psd_range");
+  int k = 0;
+  for (const BadCase& c : cases) {
+    const std::string f = dir.write("bad" + std::to_string(k++) + ".yaml", head + c.text);
+    EXPECT_TRUE(throwsAssetError([&] { loadPsd(f); }, f, c.element, c.message)) << c.what;
+  }
+  // The range's ends load.
+  const Psd p = loadPsd(dir.write("ends.yaml", head + "density: 100\npoints: [[1e-6, 0], [100, 1]]\n"));
+  EXPECT_EQ(p.d, (std::vector<double>{1e-6, 100.0}));
 }
 
 }  // namespace

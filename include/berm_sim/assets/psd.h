@@ -16,10 +16,18 @@ struct Psd {
   std::vector<double> F;   // cumulative mass fraction passing, non-decreasing, 0 ... 1
 };
 
+/// The physical range of a PSD file's diameters [m] and density [kg/m^3]:
+/// 1 um to 100 m (the sampler's number weights go as d^-3, issue #30: a
+/// 1e-200 m point made them infinite and the drawn diameters NaN) and the
+/// berm file's density range.
+constexpr double kPsdMinDiameter = 1e-6, kPsdMaxDiameter = 100.0;
+constexpr double kPsdMinDensity = 100.0, kPsdMaxDensity = 30000.0;
+
 /// Reads a PSD file. Every problem (missing file, wrong format, fewer than 2
 /// points, a point that is not [diameter, fraction], a non-positive or
 /// non-increasing diameter, a decreasing fraction, a first fraction that is not
-/// 0 or a last that is not 1, a non-positive density, an unknown key) is an
+/// 0 or a last that is not 1, a diameter or density outside the range above,
+/// an unknown key) is an
 /// AssetError naming the file and the key path (e.g. "points[3]").
 Psd loadPsd(const std::string& file);
 
