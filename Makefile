@@ -11,7 +11,12 @@ ROS   := $(USR) [ ! -f $(BUILD)/devel/setup.bash ] || source $(BUILD)/devel/setu
 DEMO  := $$(ls $(BUILD)/devel/lib/berm_sim/berm_sim_core_demo 2>/dev/null || echo $(BUILD)/berm_sim_core_demo)
 BERM_SIM := $$(ls $(BUILD)/devel/lib/berm_sim/berm_sim 2>/dev/null || echo $(BUILD)/berm_sim)
 
-.PHONY: deps configure build demo core-demo test bench clean
+# The sanitizer and fuzz jobs' clang build (ASan + UBSan, libFuzzer; no catkin).
+ASAN_BUILD ?= build-asan
+FUZZ_SECONDS ?= 45
+CCACHE := $(shell command -v ccache >/dev/null 2>&1 && echo -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+.PHONY: deps configure build demo core-demo test sanitize fuzz asan-configure bench clean
 
 deps:
 	$(USR) scripts/setup-deps
@@ -34,12 +39,27 @@ core-demo: configure
 
 # catkin's `tests` target builds the EXCLUDE_FROM_ALL executables of rostests;
 # add_rostest() registers each rostest with ctest, so ctest's summary comes last.
+# Then the sanitizer job and the fuzz job (issue #30), each with a summary line.
 test: build
 	$(USR) if [ -f $(BUILD)/devel/setup.bash ]; then cmake --build $(BUILD) -j$(JOBS) --target tests; fi
 	$(ROS) ctest --test-dir $(BUILD) --output-on-failure --no-tests=error
+	$(MAKE) --no-print-directory sanitize fuzz
+
+asan-configure: deps
+	$(USR) cmake -S . -B $(ASAN_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DBERM_SIM_SANITIZE=ON -DBERM_SIM_FUZZ=ON \
+	  -DCMAKE_DISABLE_FIND_PACKAGE_catkin=ON $(CCACHE) >/dev/null
+
+# The unit tests of core, assets and study under ASan + UBSan (scripts/sanitize).
+sanitize: asan-configure
+	$(USR) JOBS=$(JOBS) scripts/sanitize $(ASAN_BUILD)
+
+# Each libFuzzer target of test/fuzz/ for FUZZ_SECONDS (scripts/fuzz).
+fuzz: asan-configure
+	$(USR) JOBS=$(JOBS) scripts/fuzz $(ASAN_BUILD) $(FUZZ_SECONDS)
 
 bench:
 	$(USR) scripts/bench $(ARGS)
 
 clean:
-	rm -rf $(BUILD) build-core
+	rm -rf $(BUILD) build-core $(ASAN_BUILD)
