@@ -1,17 +1,25 @@
 #include "berm_sim/render/run_frames.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 #include "berm_sim/assets/mesh_loader.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/truck.h"
+
+extern char** environ;  // unistd.h declares it only with _GNU_SOURCE
 
 namespace berm_sim {
 
@@ -172,14 +180,40 @@ Camera presetCamera(const std::string& preset, const Vec3& c, const Vec3& v, int
   return cam;
 }
 
+namespace {
+
+/// Runs `args` (args[0] found on PATH) without a shell, so that no path needs
+/// quoting; its exit status, or -1 if it could not be started (not installed).
+int runProgram(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
 std::string assembleVideo(const std::string& dir, double fps) {
-  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) return "no video (ffmpeg not installed)";
-  char cmd[1024];
-  std::snprintf(cmd, sizeof cmd,
-                "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -c:v libx264 -pix_fmt yuv420p "
-                "-vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '%s/run.tmp.mp4' && mv '%s/run.tmp.mp4' '%s/run.mp4'",
-                fps, dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
-  return std::system(cmd) == 0 ? dir + "/run.mp4" : "the video failed (ffmpeg), frames kept";
+  // ffmpeg is run directly (posix_spawnp), not through sh -c: a folder name
+  // with a quote broke the command line, and a long one was cut at 1 KiB.
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g", fps);
+  const std::string tmp = dir + "/run.tmp.mp4", video = dir + "/run.mp4";
+  const int status = runProgram({"ffmpeg", "-y", "-nostdin", "-loglevel", "error", "-framerate", rate, "-i",
+                                 dir + "/frame_%05d.png", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf",
+                                 "scale=trunc(iw/2)*2:trunc(ih/2)*2", tmp});
+  if (status == -1) return "no video (ffmpeg not installed)";
+  if (status != 0 || std::rename(tmp.c_str(), video.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return "the video failed (ffmpeg), frames kept";
+  }
+  return video;
 }
 
 RunScene::RunScene(const ScenarioRun& run) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -273,6 +274,27 @@ TEST(Render, WritePngDoesNotFollowASymlinkPlantedAtTheOldTemporaryName) {
   bad.width = 2;
   EXPECT_THROW(writePng(file, bad), AssetError);
   EXPECT_EQ(fs::file_size(file), size);
+  fs::remove_all(dir);
+}
+
+// The video is assembled by running ffmpeg without a shell (#30): a frames
+// folder with a quote in its name (berm_sim run --out "it's") broke the
+// sh -c command line, and the video failed.
+TEST(Render, AssembleVideoTakesAFolderNameWithAQuote) {
+  namespace fs = std::filesystem;
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+  const fs::path dir = fs::path(::testing::TempDir()) / ("it's a \"run\" " + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Image img;
+  img.width = 16;
+  img.height = 16;
+  img.rgba.assign(4 * 16 * 16, 120);
+  writePng((dir / "frame_00000.png").string(), img);
+  writePng((dir / "frame_00001.png").string(), img);
+  EXPECT_EQ(assembleVideo(dir.string(), 10.0), (dir / "run.mp4").string());
+  EXPECT_GT(fs::file_size(dir / "run.mp4"), 0u);
+  EXPECT_FALSE(fs::exists(dir / "run.tmp.mp4"));
   fs::remove_all(dir);
 }
 
