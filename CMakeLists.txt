@@ -29,6 +29,19 @@ if(BERM_SIM_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizers (make sanitize): every target of this build with ASan and UBSan.
+# Fuzzing (make fuzz): libFuzzer targets (test/fuzz/), clang only; implies
+# the sanitizers. Both go in a build folder of their own (build-asan).
+option(BERM_SIM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(BERM_SIM_FUZZ "Build the libFuzzer targets of test/fuzz (clang++)" OFF)
+if(BERM_SIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "BERM_SIM_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+endif()
+if(BERM_SIM_SANITIZE OR BERM_SIM_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
@@ -326,4 +339,9 @@ if(BERM_SIM_TESTING)
                      ${CMAKE_CURRENT_SOURCE_DIR} $<BOOL:${catkin_FOUND}>)
     set_tests_properties(install.catkin_workspace PROPERTIES TIMEOUT 1500 SKIP_RETURN_CODE 77)
   endif()
+endif()
+
+# --------------------------------------------------------------- fuzz ----
+if(BERM_SIM_FUZZ AND NOT BERM_SIM_CORE_ONLY)
+  add_subdirectory(test/fuzz)
 endif()

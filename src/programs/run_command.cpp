@@ -164,7 +164,11 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   }
   else if (n == "colour-by" || n == "color-by") o.ro.colour_by = v;
   else if (n == "fov") o.ro.fov_deg = number();
-  else if (n == "samples") o.ro.samples = static_cast<int>(number());
+  else if (n == "samples") {
+    const double x = number();  // checked before the cast: 1e30 does not fit an int
+    if (!(x >= 1 && x <= 16 && x == std::floor(x))) usageError("--samples must be an integer in 1-16");
+    o.ro.samples = static_cast<int>(x);
+  }
   else if (n == "eye" || n == "target") {
     double x, y, z;
     char tail = 0;
@@ -215,15 +219,26 @@ void check(const RunOptions& o) {
   }
 }
 
-}  // namespace
-
-int runCommand(int argc, char** argv) {
-  RunOptions o;
+/// The options from --file and the command line, checked; false for --help.
+bool readOptions(int argc, char** argv, RunOptions& o) {
   // A --file is read first, so that the command line overrides it.
   if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render", "profile", "fixed-threads"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
-    return 0;
+    return false;
   check(o);
+  return true;
+}
+
+}  // namespace
+
+bool checkRunOptions(int argc, char** argv) {
+  RunOptions o;
+  return readOptions(argc, argv, o);
+}
+
+int runCommand(int argc, char** argv) {
+  RunOptions o;
+  if (!readOptions(argc, argv, o)) return 0;
   // A berm file's PSD scale, not --resolution, says the run's resolution
   // (the header only: the file is read in full by the run).
   const std::string resolution =

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "berm_sim/assets/berm_file.h"
 #include "berm_sim/assets/output_files.h"
 
 namespace berm_sim {
@@ -54,6 +55,8 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
   pnh.param("length", p.length, p.length);
   pnh.param<std::string>("berm_file", p.berm_file, p.berm_file);
   pnh.param("max_time", p.max_time, p.max_time);
+  pnh.param("max_sim_time_s", p.max_sim_time_s, p.max_sim_time_s);
+  pnh.param("max_particles", p.max_particles, p.max_particles);
   pnh.param("h", p.h, p.h);
   pnh.param("iterations", p.iterations, p.iterations);
   pnh.param("threads", p.threads, p.threads);
@@ -99,7 +102,11 @@ void validateNodeParams(const NodeParams& p) {
                       [&](const ResolutionPreset& r) { return p.resolution == r.name; }),
           "~resolution must be " + resolutionNames() + ", got '" + p.resolution + "'");
   require(p.load == "loaded" || p.load == "empty", "~load must be loaded or empty");
-  require(p.max_time > 0.0 && p.max_time <= 600.0, "~max_time must be in (0, 600] s");
+  require(p.max_sim_time_s > 0.0 && p.max_sim_time_s <= 600.0, "~max_sim_time_s must be in (0, 600] s");
+  require(p.max_particles >= 1, "~max_particles must be at least 1");
+  char bound[96];
+  std::snprintf(bound, sizeof bound, "~max_time must be in (0, %g] s (~max_sim_time_s)", p.max_sim_time_s);
+  require(p.max_time > 0.0 && p.max_time <= p.max_sim_time_s, bound);
   require(p.h > 0.0 && p.h <= 0.01, "~h must be in (0, 0.01] s");
   require(p.iterations >= 1 && p.iterations <= 10000, "~iterations must be in [1, 10000]");
   require(p.threads >= 1 && p.threads <= 256, "~threads must be in [1, 256]");
@@ -170,6 +177,15 @@ ScenarioSpec specFromParams(const NodeParams& p) {
   s.seed = p.seed;
   s.berm_file = p.berm_file;
   return s;
+}
+
+void checkParticles(const NodeParams& p, const ScenarioSpec& s) {
+  const double n = s.berm_file.empty() ? estimatedBermParticles(s)
+                                       : static_cast<double>(readBermStateHeader(s.berm_file).particle_count);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "the run would have %.0f particles%s, more than ~max_particles (%d)", n,
+                s.berm_file.empty() ? " (estimated)" : "", p.max_particles);
+  require(n <= p.max_particles, buf);
 }
 
 std::string runLabel(const NodeParams& p) {

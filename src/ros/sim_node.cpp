@@ -232,6 +232,7 @@ void SimNode::startRequested(RunRequest req) {
 
 ScenarioSpec SimNode::prepareBerm(const RunRequest& req) {
   ScenarioSpec spec = specFromParams(req.p);
+  checkParticles(req.p, spec);
   if (!spec.berm_file.empty()) return spec;
   if (!cached_berm_.empty() && fileExists(cached_berm_)) {
     // ~reset, or a run whose berm would be the same (geometry, PSD, seed,

@@ -23,6 +23,9 @@ struct NodeParams {
   double height = 2.0, top_width = -1.0, speed_kmh = 30.0, angle_deg = -1.0, length = 0.0;
   std::string berm_file;
   double max_time = 20.0, h = 1e-3;
+  // Bounds on every run, a goal's or ~run_scenario request's included (docs/security.md):
+  double max_sim_time_s = 600.0;  // ~max_time and a request's max_time at most [s]
+  int max_particles = 1000000;    // a berm file's count, or a generated berm's estimate, at most
   int iterations = 100, threads = 1;
   std::uint64_t seed = 1;
   double output_rate = 100.0;    // /tf, /joint_states, ~odom, ~wheel_states, ~solver_stats [Hz of sim time]
@@ -56,6 +59,10 @@ NodeParams mergeGoal(const NodeParams& base, const berm_sim::RunScenarioGoal& g)
 NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenario::Request& r);
 /// The scenario spec of a run.
 ScenarioSpec specFromParams(const NodeParams& p);
+/// The run's particles within ~max_particles: a berm file's count (from its
+/// header), or the estimate of the berm to generate (before generating it);
+/// std::invalid_argument otherwise.
+void checkParticles(const NodeParams& p, const ScenarioSpec& s);
 /// The renderer's options from the node's parameters.
 RunRenderOptions renderOptions(const NodeParams& p);
 /// "S2 tri H 2 m 10 km/h coarse" (~status).
