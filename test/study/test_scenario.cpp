@@ -471,11 +471,11 @@ TEST(Scenario, ResolutionPresetsNameTheirPsdScale) {
 // (berm.h: Tri H 2 m, 30 m: 61,031; Tra2 H 4 m, 60 m: 696,843) within 10 %,
 // and grows with the resolution (coarse: 1/8 of the particles).
 TEST(Scenario, EstimatedBermParticlesMatchGeneratedBerms) {
-  const ScenarioSpec tri = studyScenarioSpec("S2", "tri", 2.0, 20.0, "full", 30.0);
+  const ScenarioSpec tri = studyScenarioSpec(Scenario::S2, "tri", 2.0, 20.0, "full", 30.0);
   EXPECT_NEAR(estimatedBermParticles(tri), 61031.0, 6100.0);
-  const ScenarioSpec tra2 = studyScenarioSpec("S3", "tra2", 4.0, 20.0, "full", 60.0);
+  const ScenarioSpec tra2 = studyScenarioSpec(Scenario::S3, "tra2", 4.0, 20.0, "full", 60.0);
   EXPECT_NEAR(estimatedBermParticles(tra2), 696843.0, 69700.0);
-  const ScenarioSpec coarse = studyScenarioSpec("S2", "tri", 2.0, 20.0, "coarse", 30.0);
+  const ScenarioSpec coarse = studyScenarioSpec(Scenario::S2, "tri", 2.0, 20.0, "coarse", 30.0);
   EXPECT_NEAR(estimatedBermParticles(coarse) * 8.0, estimatedBermParticles(tri), 1e-6 * estimatedBermParticles(tri));
 }
 
