@@ -14,7 +14,7 @@ void ThreadGovernor::configure(int max_threads, bool adaptive) {
   probing_ = false;
   probe_down_ = true;
   steps_ = 0;
-  measure_steps_ = kMeasureSteps;
+  measure_steps_ = kShortMeasureSteps;
   wall_ = work_ = probe_wall_ = probe_work_ = 0.0;
 }
 
@@ -47,13 +47,16 @@ void ThreadGovernor::record(double wall_s, double work) {
   if (steps_ < kProbeWarmup + kProbeSteps) return;
   const double cost = wall_ / work_, probe_cost = probe_wall_ / probe_work_;
   if (probe_cost < kSwitchRatio * cost) {
+    // Switched: soon probe the count just left, so that a switch on a
+    // lucky probe (a machine whose load comes and goes) is undone quickly.
+    probe_down_ = probe_ > current_;
     current_ = probe_;
-    measure_steps_ = kMeasureSteps;
+    measure_steps_ = kShortMeasureSteps;
   } else {
-    measure_steps_ = std::min(2 * measure_steps_, kMaxMeasureSteps);
+    measure_steps_ = measure_steps_ < kMeasureSteps ? kMeasureSteps : std::min(2 * measure_steps_, kMaxMeasureSteps);
+    probe_down_ = !probe_down_;
   }
   probing_ = false;
-  probe_down_ = !probe_down_;
   steps_ = 0;
   wall_ = work_ = 0.0;
 }

@@ -32,7 +32,7 @@ TEST(ThreadGovernor, AnIdleMachineKeepsEveryThreadAndProbesRarely) {
   g.configure(2, true);
   const auto share = run(g, 20000, [](int t) { return t == 2 ? 0.6 : 1.0; });
   EXPECT_EQ(g.current(), 2);
-  // Probes on one thread: 10 steps after 120, 240, ..., then every 1920.
+  // Probes on one thread: 10 steps after 16, 120, 240, ..., then every 1920.
   const int probe = ThreadGovernor::kProbeSteps + ThreadGovernor::kProbeWarmup;
   EXPECT_GE(share[1], 10 * probe);
   EXPECT_LT(share[1], 0.01 * 20000) << "probing costs under 1 % of the steps";

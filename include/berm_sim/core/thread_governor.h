@@ -29,6 +29,9 @@ class ThreadGovernor {
   /// steps of a probe that are not counted (thread start-up).
   static constexpr int kMeasureSteps = 120;
   static constexpr int kMaxMeasureSteps = 1920;
+  /// The first window of a run, and the window after a switch (which then
+  /// probes the count just left): a bad count costs at most this many steps.
+  static constexpr int kShortMeasureSteps = 16;
   static constexpr int kProbeSteps = 8;
   static constexpr int kProbeWarmup = 2;
   /// A probe wins when its cost is below this fraction of the current one.
