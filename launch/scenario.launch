@@ -40,9 +40,10 @@
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find berm_sim)/urdf/cat797f.urdf"/>
 
-  <!-- Not marked required: with exit_when_done the node exits 0 after its run and roslaunch ends by
-       itself once its processes have ended, without the red "REQUIRED process has died!" banner
-       (a crash still shows as "process has died"). -->
+  <!-- Not marked required (a required node's clean exit prints the red "REQUIRED process has
+       died!" banner): with exit_when_done the node exits 0 after its run and then asks its
+       roslaunch to shut down (SIGINT, as Ctrl-C), which also stops a master roslaunch started;
+       a crash still shows as "process has died". -->
   <node name="$(arg node_name)" pkg="berm_sim" type="berm_sim_node" output="screen">
     <rosparam command="load" file="$(arg params)"/>
     <param name="scenario" value="$(arg scenario)"/>
