@@ -1,4 +1,4 @@
-// berm_sim_node: the ROS 1 node (sim_node.h). See docs/ros-node-api.md.
+// berm_sim_node: the ROS 1 node (sim_node.h). See docs/ros.md.
 #include <ros/ros.h>
 
 #include <unistd.h>
