@@ -142,6 +142,9 @@ NodeParams mergeGoal(const NodeParams& base, const berm_sim::RunScenarioGoal& g)
   p.bag = g.bag;  // a goal's bag is its own ("": the default name)
   try {
     validateNodeParams(p);
+    // Bounds before the request is accepted: a refused goal leaves the
+    // current run alone.
+    checkParticles(p, specFromParams(p));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("goal: ") + e.what());
   }
@@ -162,6 +165,7 @@ NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenar
   if (r.max_time != 0.0) p.max_time = r.max_time;
   p.bag.clear();
   validateNodeParams(p);
+  checkParticles(p, specFromParams(p));  // a refused request leaves the current run alone
   return p;
 }
 

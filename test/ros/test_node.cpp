@@ -1,13 +1,15 @@
 // rostest of berm_sim_node (issues #6, #29), run by test/ros/node.test:
-// topics and their rates, ~pause/~step/~reset with tf lookups after a reset,
-// ~truck_cmd, bad requests, ~run_scenario against the command line, and the bag after
-// the node was stopped with SIGINT. The tests run in this order and share
-// the node.
+// topics and their rates, /joint_states and ~odom, ~pause/~step/~reset with
+// tf lookups after a reset, ~truck_cmd, bad requests and requests beyond the
+// node's bounds. The tests share one node and are independent of their
+// order (node.test shuffles them): each one that needs the node in a state
+// puts it there (~pause, ~reset), and the streamed data of the first 0.6 s
+// of the launch's run is captured once, by whichever test needs it first.
+// The ~run_scenario run, the bag after SIGINT and render-bag are in
+// test/ros/node_run.test (test_node_run.cpp): they end the node.
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -16,13 +18,9 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
-#include <signal.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -32,7 +30,7 @@
 #include "berm_sim/Step.h"
 #include "berm_sim/TruckCmd.h"
 #include "berm_sim/WheelStates.h"
-#include "berm_sim/ros/ros_convert.h"
+#include "rostest_util.h"
 
 namespace {
 
@@ -46,7 +44,6 @@ std::set<std::string> g_tf_children;
 std::size_t g_tf_messages = 0, g_tf_max_transforms = 0;
 std::vector<sensor_msgs::JointState> g_joints;
 std::vector<nav_msgs::Odometry> g_odom;
-std::size_t g_wheels_test1 = 0, g_particles_test1 = 0;
 
 void onWheels(const berm_sim::WheelStates::ConstPtr& m) { g_wheels.push_back(*m); }
 void onParticles(const sensor_msgs::PointCloud2::ConstPtr& m) {
@@ -62,33 +59,16 @@ void onTf(const tf2_msgs::TFMessage::ConstPtr& m) {
 void onJoints(const sensor_msgs::JointState::ConstPtr& m) { g_joints.push_back(*m); }
 void onOdom(const nav_msgs::Odometry::ConstPtr& m) { g_odom.push_back(*m); }
 
-int g_resets = 0;  // ~reset calls that succeeded: the bag the node records into
-
+using berm_sim_test::spinUntil;
 bool trigger(const std::string& name, std::string* message = nullptr) {
-  std_srvs::Trigger t;
-  if (!ros::service::waitForService(kNode + "/" + name, ros::Duration(120))) return false;
-  if (!ros::service::call(kNode + "/" + name, t)) return false;
-  if (message) *message = t.response.message;
-  if (name == "reset" && t.response.success) ++g_resets;
-  return t.response.success;
+  return berm_sim_test::trigger(kNode, name, message);
 }
 
-/// Spins (wall time) until `done` or the timeout.
-template <class F>
-bool spinUntil(F done, double timeout_s) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (done()) return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return done();
-}
-
-// 1. /clock, /tf, ~wheel_states and ~particles at their configured rates (in
-//    simulated time: output_rate 100 Hz, particles_rate 5 Hz).
-TEST(BermSimNode, PublishesAtTheConfiguredRates) {
-  // The subscriptions live on for the later tests (/clock after ~reset).
+/// Subscribes to the node's streams once (every test may be the first) and
+/// waits until the node's services are up and the streams connected.
+void connect() {
+  static bool connected = false;
+  if (connected) return;
   ros::NodeHandle nh;
   static ros::Subscriber s1 = nh.subscribe(kNode + "/wheel_states", 1000, onWheels);
   static ros::Subscriber s2 = nh.subscribe(kNode + "/particles", 100, onParticles);
@@ -96,16 +76,62 @@ TEST(BermSimNode, PublishesAtTheConfiguredRates) {
   static ros::Subscriber s4 = nh.subscribe("/tf", 1000, onTf);
   static ros::Subscriber s5 = nh.subscribe("/joint_states", 1000, onJoints);
   static ros::Subscriber s6 = nh.subscribe(kNode + "/odom", 1000, onOdom);
-  ASSERT_TRUE(ros::service::waitForService(kNode + "/unpause", ros::Duration(180)));
-  // Let the subscriptions connect before the node starts stepping.
-  spinUntil([] { return s1.getNumPublishers() > 0 && s2.getNumPublishers() > 0 && s3.getNumPublishers() > 0; }, 30);
-  ASSERT_TRUE(trigger("unpause"));
-  ASSERT_TRUE(spinUntil([] { return !g_wheels.empty() && g_wheels.back().run_time >= 0.6; }, 300));
-  ASSERT_TRUE(trigger("pause"));
-  spinUntil([] { return false; }, 0.5);  // drain the queues
+  ASSERT_TRUE(berm_sim_test::waitUntilRunBuilt(kNode, 300)) << "the node's run was not built";
+  ASSERT_TRUE(spinUntil([] { return s1.getNumPublishers() > 0 && s2.getNumPublishers() > 0 && s3.getNumPublishers() > 0 &&
+                                    s4.getNumPublishers() > 0 && s5.getNumPublishers() > 0 && s6.getNumPublishers() > 0; },
+                        30));
+  connected = true;
+}
 
-  g_wheels_test1 = g_wheels.size();
-  g_particles_test1 = g_particle_stamps.size();
+/// What the streams carried during the first 0.6 s of the launch's run
+/// (S2, 10 km/h), from a ~reset, unpaused, to a ~pause.
+struct FirstRun {
+  std::vector<berm_sim::WheelStates> wheels;
+  std::vector<double> particle_stamps, clock;
+  std::size_t particle_points = 0, tf_messages = 0, tf_max_transforms = 0;
+  std::set<std::string> tf_children;
+  std::vector<sensor_msgs::JointState> joints;
+  std::vector<nav_msgs::Odometry> odom;
+};
+
+/// Runs and captures the first 0.6 s once; later calls return the capture.
+/// Whatever an earlier test left (paused or not, a ~truck_cmd) ~reset clears.
+const FirstRun& firstRun() {
+  static FirstRun run;
+  static bool done = false;
+  if (done) return run;
+  connect();
+  EXPECT_TRUE(trigger("pause"));
+  std::string msg;
+  EXPECT_TRUE(trigger("reset", &msg)) << msg;
+  spinUntil([] { return false; }, 0.5);  // drain what came before
+  g_wheels.clear();
+  g_particle_stamps.clear();
+  g_clock.clear();
+  g_tf_children.clear();
+  g_tf_messages = g_tf_max_transforms = 0;
+  g_joints.clear();
+  g_odom.clear();
+  EXPECT_TRUE(trigger("unpause"));
+  EXPECT_TRUE(spinUntil([] { return !g_wheels.empty() && g_wheels.back().run_time >= 0.6; }, 300));
+  EXPECT_TRUE(trigger("pause"));
+  spinUntil([] { return false; }, 0.5);  // drain the queues
+  run = FirstRun{g_wheels, g_particle_stamps, g_clock, g_particle_points, g_tf_messages, g_tf_max_transforms,
+                 g_tf_children, g_joints, g_odom};
+  done = true;
+  return run;
+}
+
+// 1. /clock, /tf, ~wheel_states and ~particles at their configured rates (in
+//    simulated time: output_rate 100 Hz, particles_rate 5 Hz).
+TEST(BermSimNode, PublishesAtTheConfiguredRates) {
+  const FirstRun& r = firstRun();
+  const std::vector<berm_sim::WheelStates>& g_wheels = r.wheels;
+  const std::vector<double>& g_particle_stamps = r.particle_stamps;
+  const std::vector<double>& g_clock = r.clock;
+  const std::set<std::string>& g_tf_children = r.tf_children;
+  const std::size_t g_particle_points = r.particle_points, g_tf_messages = r.tf_messages,
+                    g_tf_max_transforms = r.tf_max_transforms;
   ASSERT_GE(g_wheels.size(), 40u);
   for (std::size_t i = 1; i < g_wheels.size(); ++i) {
     SCOPED_TRACE(i);
@@ -146,6 +172,8 @@ TEST(BermSimNode, PublishesAtTheConfiguredRates) {
 // Issue #29 item 3: /joint_states carries rates (the wheels spin while the
 // truck rolls) and ~odom the chassis's pose and twist, REP 105 frames.
 TEST(BermSimNode, JointStatesAndOdometry) {
+  const std::vector<sensor_msgs::JointState>& g_joints = firstRun().joints;
+  const std::vector<nav_msgs::Odometry>& g_odom = firstRun().odom;
   ASSERT_FALSE(g_joints.empty());
   ASSERT_FALSE(g_odom.empty());
   const sensor_msgs::JointState& js = g_joints.back();
@@ -179,7 +207,9 @@ TEST(BermSimNode, JointStatesAndOdometry) {
 // 4. ~pause / ~step / ~reset as documented; every wheel frame resolves in
 //    tf after a reset, and /clock does not go backwards.
 TEST(BermSimNode, PauseStepReset) {
+  connect();
   ASSERT_TRUE(trigger("pause"));
+  ASSERT_TRUE(trigger("reset"));  // a live run, whatever an earlier test left
   berm_sim::Step st;
   st.request.steps = 10;
   ASSERT_TRUE(ros::service::call(kNode + "/step", st));
@@ -230,6 +260,8 @@ double meanWheelSpeedAfter(int n) {
 // up, a brake torque slows it down, and ~reset starts without a command:
 // the same run as the one never commanded, to the bit.
 TEST(BermSimNode, TruckCmdDrivesBrakesAndAResetClearsIt) {
+  connect();
+  ASSERT_TRUE(trigger("pause"));
   ros::NodeHandle nh;
   ros::Publisher cmd = nh.advertise<berm_sim::TruckCmd>(kNode + "/truck_cmd", 1, true);
   ASSERT_TRUE(spinUntil([&] { return cmd.getNumSubscribers() > 0; }, 10));
@@ -262,6 +294,7 @@ TEST(BermSimNode, TruckCmdDrivesBrakesAndAResetClearsIt) {
 
 // 5. Bad requests get a clear error and the node keeps running.
 TEST(BermSimNode, RefusesBadRequests) {
+  connect();
   berm_sim::RunScenario rs;
   rs.request.scenario = "S9";
   ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
@@ -292,6 +325,7 @@ TEST(BermSimNode, RefusesBadRequests) {
 //    20000 in node.test) is refused before it runs, naming the bound (#30:
 //    anyone who reaches the master could start runs of hours).
 TEST(BermSimNode, RefusesRequestsBeyondItsBounds) {
+  connect();
   berm_sim::RunScenario rs;
   rs.request.max_time = 61;
   ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
@@ -306,127 +340,6 @@ TEST(BermSimNode, RefusesRequestsBeyondItsBounds) {
   EXPECT_NE(rs.response.message.find("~max_particles (20000)"), std::string::npos) << rs.response.message;
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);  // nothing generated
   EXPECT_TRUE(trigger("pause"));  // still alive
-}
-
-// 2. ~run_scenario gives the verdict and stopping position of the command
-//    line run of the same parameters.
-TEST(BermSimNode, RunScenarioMatchesTheCommandLine) {
-  berm_sim::RunScenario rs;
-  rs.request.scenario = "S1";
-  rs.request.berm = "tri";
-  rs.request.height = 2;
-  rs.request.length = 6;
-  rs.request.speed_kmh = 5;
-  rs.request.max_time = 4;
-  ASSERT_TRUE(ros::service::call(kNode + "/run_scenario", rs));
-  ASSERT_TRUE(rs.response.success) << rs.response.message;
-  const berm_sim::RunResult& r = rs.response.result;
-
-  const std::string cmd = std::string(BERM_SIM_CLI) +
-                          " run --scenario S1 --berm tri --height 2 --length 6 --speed-kmh 5 --max-time 4 --json"
-                          " --out /tmp/berm_sim_rostest_cli_" + std::to_string(::getpid()) + " 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  ASSERT_EQ(::pclose(p), 0) << out;
-  auto number = [&](const std::string& key) {
-    const std::size_t k = out.find("\"" + key + "\": ");
-    return k == std::string::npos ? NAN : std::atof(out.c_str() + k + key.size() + 4);
-  };
-  const bool cli_stopped = out.find("\"stopped\": true") != std::string::npos;
-  const bool cli_c1 = out.find("\"passed_c1\": true") != std::string::npos;
-  EXPECT_EQ(r.stopped, cli_stopped);
-  EXPECT_EQ(r.passed_c1, cli_c1);
-  const double x_cli = number("max_wheel_pos_m");
-  EXPECT_NEAR(r.max_wheel_pos_m, x_cli, 0.01 * std::abs(x_cli)) << out;
-  EXPECT_EQ(r.particles, static_cast<unsigned>(number("particles")));
-}
-
-// 3. The bag holds the expected topics and counts and reopens after the node
-//    was stopped with SIGINT.
-TEST(BermSimNode, BagIsWholeAfterSigint) {
-  ros::NodeHandle nh, pnh("~");
-  int pid = 0;
-  ASSERT_TRUE(nh.getParam(kNode + "/pid", pid));
-  std::string bag;
-  ASSERT_TRUE(pnh.getParam("bag", bag));
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(60);
-  while (::kill(pid, 0) == 0 && ros::WallTime::now() < end) ros::WallDuration(0.05).sleep();
-  ASSERT_NE(::kill(pid, 0), 0) << "the node did not exit on SIGINT";
-
-  // The first bag was closed at the first ~reset; the last one, which the
-  // ~run_scenario run went into, by the SIGINT.
-  ASSERT_GE(g_resets, 1);
-  for (const std::string& file : {bag, berm_sim::resetBagName(bag, g_resets)}) {
-    SCOPED_TRACE(file);
-    rosbag::Bag b;
-    ASSERT_NO_THROW(b.open(file, rosbag::bagmode::Read));
-    std::map<std::string, std::size_t> count;
-    rosbag::View v(b);
-    for (const rosbag::MessageInstance& m : v) {
-      ++count[m.getTopic()];
-      EXPECT_GT(m.getTime(), ros::TIME_MIN);
-    }
-    EXPECT_GE(count["/tf_static"], 1u);
-    EXPECT_GE(count[kNode + "/berm"], 1u);
-    EXPECT_GT(count[kNode + "/wheel_states"], 0u);
-    EXPECT_EQ(count["/tf"], count[kNode + "/wheel_states"]);
-    EXPECT_EQ(count["/joint_states"], count[kNode + "/wheel_states"]);
-    EXPECT_EQ(count[kNode + "/solver_stats"], count[kNode + "/wheel_states"]);
-    EXPECT_GT(count[kNode + "/particles"], 0u);
-    if (file == bag) {
-      // Everything test 1 received was recorded (decimation 1).
-      EXPECT_GE(count[kNode + "/wheel_states"], g_wheels_test1);
-      EXPECT_GE(count[kNode + "/particles"], g_particles_test1);
-    } else {
-      EXPECT_EQ(count[kNode + "/result"], 1u);  // the ~run_scenario run ended in it
-    }
-    b.close();
-  }
-}
-
-// Issue #7, test 4: re-rendering the first bag gives one frame per 1 / fps
-// of bag time from its first to its last /tf message.
-TEST(BermSimNode, RenderBagGivesTheExpectedFrames) {
-  ros::NodeHandle pnh("~");
-  std::string bag;
-  ASSERT_TRUE(pnh.getParam("bag", bag));
-  double first = -1.0, last = -1.0;
-  {
-    rosbag::Bag b(bag, rosbag::bagmode::Read);
-    rosbag::View v(b, rosbag::TopicQuery(std::vector<std::string>{"/tf"}));
-    for (const rosbag::MessageInstance& m : v) {
-      if (first < 0.0) first = m.getTime().toSec();
-      last = m.getTime().toSec();
-    }
-  }
-  ASSERT_GT(last, first);
-  const double fps = 20.0;
-  const int expect = static_cast<int>(std::floor((last - first) * fps + 1e-6)) + 1;
-  const std::string out = "/tmp/berm_sim_rostest_frames_" + std::to_string(::getpid());
-  std::system(("rm -rf " + out).c_str());
-  const std::string cmd = std::string(BERM_SIM_CLI) + " render-bag " + bag + " --out " + out +
-                          " --fps 20 --size 320x180 --camera side";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string text;
-  char buf[1024];
-  while (std::fgets(buf, sizeof buf, p)) text += buf;
-  ASSERT_EQ(::pclose(p), 0) << text;
-  EXPECT_NE(text.find("\"frames\": " + std::to_string(expect) + ","), std::string::npos) << text << " expected " << expect;
-  int files = 0;
-  for (int i = 0; i < expect + 5; ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%05d.png", i);
-    if (FILE* f = std::fopen((out + name).c_str(), "rb")) {
-      ++files;
-      std::fclose(f);
-    }
-  }
-  EXPECT_EQ(files, expect);
 }
 
 }  // namespace

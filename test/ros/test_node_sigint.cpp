@@ -15,6 +15,7 @@
 
 #include "berm_sim/NodeStatus.h"
 #include "berm_sim/Step.h"
+#include "rostest_util.h"
 
 namespace {
 
@@ -27,16 +28,7 @@ void onStatus(const berm_sim::NodeStatus::ConstPtr& m) {
   ++g_statuses;
 }
 
-template <class F>
-bool spinUntil(F done, double timeout_s) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (done()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return done();
-}
+using berm_sim_test::spinUntil;
 
 TEST(BermSimNodeSigint, SigintDuringBermGenerationEndsTheNodeWithAnIndexedBag) {
   ros::NodeHandle nh, pnh("~");

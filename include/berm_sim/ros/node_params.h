@@ -52,10 +52,13 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh);
 /// Checks the parameters a run is built from; the message names the
 /// parameter (std::invalid_argument).
 void validateNodeParams(const NodeParams& p);
-/// `base` with the goal's set fields (docs/ros-node-api.md: each field has
-/// an explicit "unset"); checked (std::invalid_argument naming the field).
+/// `base` with the goal's set fields (docs/ros.md: each field has an
+/// explicit "unset"); checked (std::invalid_argument naming the field), the
+/// bounds too (checkParticles), so that a refused goal never ends the
+/// current run.
 NodeParams mergeGoal(const NodeParams& base, const berm_sim::RunScenarioGoal& g);
-/// The legacy ~run_scenario service: empty strings and zeros keep `base`.
+/// The legacy ~run_scenario service: empty strings and zeros keep `base`;
+/// checked as mergeGoal.
 NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenario::Request& r);
 /// The scenario spec of a run.
 ScenarioSpec specFromParams(const NodeParams& p);
