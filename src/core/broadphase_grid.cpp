@@ -118,11 +118,9 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
   std::partial_sum(scratch_count_.begin(), scratch_count_.end(), scratch_count_.begin());
   pairs.resize(total);
   std::vector<std::uint32_t>& fill = scratch_count_;
-  {
-    std::vector<std::uint32_t> pos(fill.begin(), fill.end() - 1);
-    for (auto& c : chunk_pairs_)
-      for (auto& pr : c) pairs[pos[pr.first]++] = pr;
-  }
+  fill_pos_.assign(fill.begin(), fill.end() - 1);
+  for (auto& c : chunk_pairs_)
+    for (auto& pr : c) pairs[fill_pos_[pr.first]++] = pr;
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
     std::sort(pairs.begin() + fill[i], pairs.begin() + fill[i + 1]);

@@ -629,7 +629,8 @@ void AabbTree::selfPairs(std::vector<std::pair<std::uint32_t, std::uint32_t>>& p
   // expands to its two children with themselves and with each other, so
   // every unordered pair of leaves is visited exactly once and no dedup is
   // needed.
-  std::vector<std::pair<std::int32_t, std::int32_t>> pending{{0, 0}};
+  std::vector<std::pair<std::int32_t, std::int32_t>>& pending = pending_;
+  pending.assign(1, {0, 0});
   while (!pending.empty()) {
     const auto [ia, ib] = pending.back();
     pending.pop_back();

@@ -50,6 +50,7 @@ class ParticleGrid {
   mutable std::uint32_t stamp_id_ = 0;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> chunk_pairs_;
   std::vector<std::uint32_t> scratch_count_;
+  std::vector<std::uint32_t> fill_pos_;  // scratch of findPairs: next slot of each particle's pairs
 };
 
 }  // namespace berm_sim

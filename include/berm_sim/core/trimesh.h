@@ -83,7 +83,8 @@ class AabbTree {
   /// median split on the longest axis. Empty (invalid) boxes never match.
   void build(const std::vector<Aabb>& boxes);
   void query(const Aabb& q, std::vector<std::uint32_t>& ids) const;
-  /// All overlapping pairs (i < j), sorted.
+  /// All overlapping pairs (i < j), sorted. Not for concurrent calls on
+  /// one tree (its scratch).
   void selfPairs(std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) const;
   std::size_t size() const { return boxes_.size(); }
 
@@ -97,6 +98,9 @@ class AabbTree {
   std::vector<Aabb> boxes_;
   std::vector<std::uint32_t> order_;
   std::vector<Node> nodes_;
+  /// selfPairs' stack of node pairs, kept so that a call allocates nothing
+  /// once it has grown (so one tree is not for concurrent selfPairs calls).
+  mutable std::vector<std::pair<std::int32_t, std::int32_t>> pending_;
 };
 
 }  // namespace berm_sim
