@@ -2,16 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <iterator>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <set>
-
-#include <omp.h>
 
 #include "berm_sim/core/spook.h"
-#include "berm_sim/core/trimesh.h"
 
 namespace berm_sim {
 namespace {
@@ -19,42 +13,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-
-PlaneGeom worldPlane(const Shape& s, const Pose& pose) {
-  PlaneGeom p;
-  p.normal = (pose.rot * s.plane.normal).normalized();
-  p.offset = s.plane.offset + p.normal.dot(pose.pos);
-  return p;
-}
-
-inline bool shapesInteract(const Shape& a, const Shape& b) {
-  return (a.group & b.mask) && (b.group & a.mask);
-}
-
-/// Loops over [0, n) that are worth threads only for many items: below this,
-/// the parallel region costs more than it saves.
-constexpr std::int64_t kParallelMin = 4096;
-
-/// Looks up `key` in a key-sorted list, advancing `cursor` (keys are queried
-/// in ascending order).
-template <class List>
-const typename List::value_type* findStored(const List& list, std::size_t& cursor, std::uint64_t key) {
-  while (cursor < list.size() && list[cursor].key < key) ++cursor;
-  if (cursor < list.size() && list[cursor].key == key) return &list[cursor];
-  return nullptr;
-}
-
-/// Whether an approaching contact (normal velocity un < 0, penetration
-/// depth) is an impact this step: it is when the gap closes within the
-/// step, or when the SPOOK normal row would already act on it, which for
-/// gap g happens once g < tau |un| (from -a g + Upsilon un > un). Without the
-/// second condition the compliant row would brake the approach over a few
-/// steps, inelastically, before Newton's law is applied.
-bool reachesContact(double un, double depth, double upsilon, double h) {
-  const double d = 0.25 * (1.0 / upsilon - 1.0);  // tau / h
-  return -depth < (d + 1.0) * h * -un;
 }
 
 }  // namespace
@@ -146,20 +104,25 @@ void World::step() {
   ke_before_step_ = kineticEnergy();
   prepareBodies();
   lap(st.prepare);
-  collide();
+  const StepContext ctx = context();
+  contact_generation_.run(ctx, sphere_contacts_, body_contacts_, stats_);
   lap(st.collide);
   const auto t1 = Clock::now();
   buildRows();
   lap(st.rows);
-  impactStage();
+  impact_stage_.run(settings_, sb_, sphere_contacts_, body_contacts_, joint_rows_, problem_.num_equality_rows,
+                    threads_, stats_);
   lap(st.impact);
   spookRhs();
   applyForces();
   lap(st.forces);
-  warmStart();
+  stats_.warm_started = settings_.warm_start
+                            ? warm_start_.lookUp(sphere_contacts_, contact_generation_.numParticlePairs(),
+                                                 body_contacts_, joint_rows_, settings_.h, threads_)
+                            : 0;
   lap(st.warm_start);
-  colorSphereContacts();
-  packSphereBatches();
+  colouring_.colour(sphere_contacts_, sb_, problem_);
+  colouring_.pack(sphere_contacts_, problem_, threads_);
   lap(st.colouring);
   applyWarmStart();
   lap(st.warm_start);
@@ -171,7 +134,6 @@ void World::step() {
   integrate();
   storeImpulses();
   time_ += settings_.h;
-  last_h_ = settings_.h;
   ++step_count_;
   checkState();
   lap(st.integrate);
@@ -259,374 +221,13 @@ void World::prepareBodies() {
   }
 }
 
-// --------------------------------------------------------------- collide ----
-
-void World::collide() {
-  // sphere_contacts_ is sized by collideParticlePairs: it keeps the records
-  // of the last step (each is overwritten whole) instead of constructing them.
-  body_contacts_.clear();
-  collideParticlePairs();
-  num_pp_contacts_ = static_cast<std::uint32_t>(sphere_contacts_.size());
-  collideParticleShapes();
-  collideBodyShapes();
-}
-
-bool World::pairListStale(double grid_margin) const {
-  const std::size_t np = particles_.size();
-  if (pairs_x_.size() != np || grid_margin != pairs_margin_ || settings_.pair_skin != pairs_setting_ ||
-      settings_.grid_cell != pairs_cell_)
-    return true;
-  const double limit2 = 0.25 * pairs_skin_ * pairs_skin_;
-  for (std::size_t i = 0; i < np; ++i) {
-    if (particles_.radius[i] != pairs_r_[i]) return true;
-    if ((particles_.x[i] - pairs_x_[i]).squaredNorm() > limit2) return true;
-  }
-  return false;
-}
-
-void World::collideParticlePairs() {
-  const std::size_t np = particles_.size();
-  if (np < 2) {
-    // The grid is still built: shape queries use it.
-    grid_.build(particles_.x, particles_.radius, 0.0, settings_.grid_cell, threads_);
-    sphere_contacts_.clear();
-    pairs_.clear();
-    pairs_x_.clear();
-    stats_.pairs_rebuilt = true;
-    return;
-  }
-  double rmax = 0.0;
-  for (double r : particles_.radius) rmax = std::max(rmax, r);
-  const double grid_margin = margin(rmax);
-  // Verlet list: a pair closer than r_i + r_j + margin now was closer than
-  // r_i + r_j + margin + skin when the list was built, as long as neither
-  // particle moved more than skin / 2 since; the grid's boxes, inflated by
-  // the same half skin, still cover every particle for the shape queries.
-  if (pairListStale(grid_margin)) {
-    double skin = settings_.pair_skin;
-    if (skin < 0.0) {
-      // Automatic: a tenth of the mean radius, or what the fastest particle
-      // covers in 8 steps (rock thrown off by the truck), at most the mean
-      // radius.
-      double rsum = 0.0, v2max = 0.0;
-      for (std::size_t i = 0; i < np; ++i) {
-        rsum += particles_.radius[i];
-        v2max = std::max(v2max, particles_.v[i].squaredNorm());
-      }
-      const double r_mean = rsum / np;
-      skin = std::min(r_mean, std::max(0.1 * r_mean, 8.0 * settings_.h * std::sqrt(v2max)));
-    }
-    grid_.build(particles_.x, particles_.radius, grid_margin + skin, settings_.grid_cell, threads_);
-    grid_.findPairs(particles_.x, particles_.radius, grid_margin + skin, pairs_, threads_);
-    pairs_x_ = particles_.x;
-    pairs_r_ = particles_.radius;
-    pairs_margin_ = grid_margin;
-    pairs_skin_ = skin;
-    pairs_setting_ = settings_.pair_skin;
-    pairs_cell_ = settings_.grid_cell;
-    stats_.pairs_rebuilt = true;
-  }
-  stats_.candidate_pairs = static_cast<std::uint32_t>(pairs_.size());
-  // Each candidate is tested in parallel, the hits are listed in pair order
-  // and their contacts made in parallel into place: the list is the same for
-  // any thread count.
-  const std::int64_t npairs = static_cast<std::int64_t>(pairs_.size());
-  pair_cp_.resize(npairs);
-  pair_valid_.resize(npairs);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (npairs > 4096)
-  for (std::int64_t k = 0; k < npairs; ++k) {
-    const auto [i, j] = pairs_[k];
-    const double ri = particles_.radius[i], rj = particles_.radius[j];
-    pair_valid_[k] = (sb_.movable[i] || sb_.movable[j]) &&
-                     collideSphereSphere(particles_.x[i], ri, particles_.x[j], rj,
-                                         margin(std::min(ri, rj)), &pair_cp_[k]);
-  }
-  pair_hits_.clear();
-  for (std::int64_t k = 0; k < npairs; ++k) {
-    if (pair_valid_[k]) pair_hits_.push_back(static_cast<std::uint32_t>(k));
-  }
-  const std::int64_t nhits = static_cast<std::int64_t>(pair_hits_.size());
-  sphere_contacts_.resize(nhits);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nhits > 2048)
-  for (std::int64_t m = 0; m < nhits; ++m) {
-    const std::uint32_t k = pair_hits_[m];
-    const auto [i, j] = pairs_[k];
-    makeSphereContact(i, j, true, 0, 0, pair_cp_[k], particles_.material[j], particles_.radius[j],
-                      sphere_contacts_[m]);
-  }
-}
-
-void World::collideParticleShapes() {
-  const std::size_t np = particles_.size();
-  if (np == 0) return;
-  double rmax = 0.0;
-  for (double r : particles_.radius) rmax = std::max(rmax, r);
-  ContactPoint cps[8];
-  for (std::uint32_t s = 0; s < shapes_.size(); ++s) {
-    const Shape& shape = shapes_[s];
-    if (!(shape.mask & 1u)) continue;  // particles are in group 1
-    const Body& body = bodies_[shape.body];
-    const Pose pose = body.pose * shape.local;
-    const std::uint32_t eb = entityOfBody(shape.body);
-    const bool b_dynamic = body.dynamic();
-
-    auto emit = [&](std::uint32_t i, int n, double rolling_radius, double eff_d) {
-      for (int k = 0; k < n; ++k) {
-        if (b_dynamic) {
-          const std::uint64_t key = (std::uint64_t(s) << 40) | (std::uint64_t(i) << 8) | std::uint64_t(k);
-          addBodyContact(i, eb, key, cps[k], materials_.pair(particles_.material[i], shape.material),
-                         rolling_radius, eff_d, true);
-        } else {
-          sphere_contacts_.emplace_back();
-          makeSphereContact(i, eb, false, s, k, cps[k], shape.material, 0.0, sphere_contacts_.back());
-        }
-      }
-    };
-
-    if (shape.type == ShapeType::Plane) {
-      // Every particle against the plane, tested in parallel; the contacts
-      // are then made in particle order.
-      const PlaneGeom plane = worldPlane(shape, pose);
-      plane_hit_.resize(np);
-      plane_cp_.resize(np);
-      const std::int64_t n_i = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n_i > kParallelMin)
-      for (std::int64_t i = 0; i < n_i; ++i) {
-        const double r = particles_.radius[i];
-        plane_hit_[i] = (sb_.movable[i] || b_dynamic) &&
-                        collideSpherePlane(particles_.x[i], r, plane, margin(r), &plane_cp_[i]) > 0;
-      }
-      for (std::uint32_t i = 0; i < np; ++i) {
-        if (!plane_hit_[i]) continue;
-        cps[0] = plane_cp_[i];
-        const double r = particles_.radius[i];
-        emit(i, 1, r, 2.0 * r);
-      }
-      continue;
-    }
-    Aabb box = shapeBounds(shape, pose);
-    box.lo.array() -= rmax + margin(rmax);
-    box.hi.array() += rmax + margin(rmax);
-    grid_.query(box, query_);
-    for (std::uint32_t i : query_) {
-      if (!sb_.movable[i] && !b_dynamic) continue;
-      const Vec3& c = particles_.x[i];
-      const double r = particles_.radius[i];
-      const double m = margin(r);
-      int n = 0;
-      double eff_d = 2.0 * r;
-      switch (shape.type) {
-        case ShapeType::Sphere:
-          n = collideSphereSphere(c, r, pose.pos, shape.radius, margin(std::min(r, shape.radius)), cps);
-          eff_d = 1.0 / (0.5 / r + 0.5 / shape.radius);
-          break;
-        case ShapeType::Box: n = collideSphereBox(c, r, pose, shape.half_extents, m, cps); break;
-        case ShapeType::Cylinder:
-          n = collideSphereCylinder(c, r, pose, shape.radius, shape.half_height, m, cps);
-          break;
-        case ShapeType::Mesh: n = shape.mesh->collideSphere(c, r, pose, m, cps, 8); break;
-        case ShapeType::Plane: break;
-      }
-      emit(i, n, r, eff_d);
-    }
-  }
-}
-
-void World::collideBodyShapes() {
-  // Bodies joined by a joint do not collide with each other (by default).
-  std::set<std::pair<std::uint32_t, std::uint32_t>> joined;
-  if (settings_.joints_disable_collision) {
-    for (const Joint& j : joints_) {
-      joined.emplace(std::min(j.body_a, j.body_b), std::max(j.body_a, j.body_b));
-    }
-  }
-  std::vector<Aabb> bounds(shapes_.size());
-  std::vector<Pose> poses(shapes_.size());
-  for (std::size_t s = 0; s < shapes_.size(); ++s) {
-    poses[s] = bodies_[shapes_[s].body].pose * shapes_[s].local;
-    bounds[s] = shapeBounds(shapes_[s], poses[s]);
-  }
-  // Broad phase over the shapes: an AABB tree (planes have unbounded boxes
-  // and pair with everything). Pairs come sorted, so contacts keep an order.
-  shape_tree_.build(bounds);
-  shape_tree_.selfPairs(shape_pairs_);
-  ContactPoint cps[8];
-  for (const auto& [s1, s2] : shape_pairs_) {
-    const Shape *A = &shapes_[s1], *B = &shapes_[s2];
-    if (A->body == B->body || !shapesInteract(*A, *B)) continue;
-    if (!bodies_[A->body].dynamic() && !bodies_[B->body].dynamic()) continue;
-    if (joined.count({std::min(A->body, B->body), std::max(A->body, B->body)})) continue;
-    std::uint32_t ia = s1, ib = s2;
-    // Order the pair so that A is the "smaller" primitive (sphere < box <
-    // cylinder < plane/mesh) as the narrow-phase functions expect.
-    auto rank = [](ShapeType t) {
-      switch (t) {
-        case ShapeType::Sphere: return 0;
-        case ShapeType::Box: return 1;
-        case ShapeType::Cylinder: return 2;
-        case ShapeType::Mesh: return 3;
-        case ShapeType::Plane: return 4;
-      }
-      return 5;
-    };
-    if (rank(A->type) > rank(B->type)) {
-      std::swap(A, B);
-      std::swap(ia, ib);
-    }
-    const Pose& pa = poses[ia];
-    const Pose& pb = poses[ib];
-    const double m = settings_.contact_margin + settings_.margin_per_radius *
-                                                    std::max(0.05, A->type == ShapeType::Sphere ? A->radius : 0.05);
-    int n = 0;
-    double rolling_radius = 0.0, eff_d = 1.0;
-    if (B->type == ShapeType::Plane) {
-      const PlaneGeom plane = worldPlane(*B, pb);
-      switch (A->type) {
-        case ShapeType::Sphere:
-          n = collideSpherePlane(pa.pos, A->radius, plane, m, cps);
-          rolling_radius = A->radius;
-          eff_d = 2.0 * A->radius;
-          break;
-        case ShapeType::Box:
-          n = collideBoxPlane(pa, A->half_extents, plane, m, cps);
-          eff_d = 2.0 * A->half_extents.minCoeff();
-          break;
-        case ShapeType::Cylinder:
-          n = collideCylinderPlane(pa, A->radius, A->half_height, plane, m, cps);
-          rolling_radius = A->radius;
-          eff_d = 2.0 * A->radius;
-          break;
-        default: break;
-      }
-    } else if (A->type == ShapeType::Sphere) {
-      rolling_radius = A->radius;
-      eff_d = 2.0 * A->radius;
-      switch (B->type) {
-        case ShapeType::Sphere:
-          n = collideSphereSphere(pa.pos, A->radius, pb.pos, B->radius, m, cps);
-          eff_d = 1.0 / (0.5 / A->radius + 0.5 / B->radius);
-          break;
-        case ShapeType::Box: n = collideSphereBox(pa.pos, A->radius, pb, B->half_extents, m, cps); break;
-        case ShapeType::Cylinder:
-          n = collideSphereCylinder(pa.pos, A->radius, pb, B->radius, B->half_height, m, cps);
-          break;
-        case ShapeType::Mesh: n = B->mesh->collideSphere(pa.pos, A->radius, pb, m, cps, 8); break;
-        default: break;
-      }
-    }
-    // Other pairs (box-box, cylinder-box, mesh-mesh, ...) are not generated.
-    const ContactMaterial& mat = materials_.pair(A->material, B->material);
-    for (int k = 0; k < n; ++k) {
-      const std::uint64_t key =
-          (1ull << 63) | (std::uint64_t(ia) << 32) | (std::uint64_t(ib) << 8) | std::uint64_t(k);
-      addBodyContact(entityOfBody(A->body), entityOfBody(B->body), key, cps[k], mat, rolling_radius, eff_d,
-                     A->type == ShapeType::Sphere);
-    }
-  }
-  // Keys of body-body contacts are not generated in ascending order when
-  // shapes are swapped; sort that tail so warm starting can merge.
-  auto first_bb = std::find_if(body_contacts_.begin(), body_contacts_.end(),
-                               [](const BodyContact& c) { return (c.key >> 63) != 0; });
-  std::sort(first_bb, body_contacts_.end(), [](const BodyContact& x, const BodyContact& y) { return x.key < y.key; });
-}
-
-void World::makeSphereContact(std::uint32_t a, std::uint32_t b_entity, bool b_particle,
-                              std::uint32_t b_shape, int sub, const ContactPoint& cp,
-                              std::uint16_t mat_b, double rb_radius, SphereContact& c) const {
-  c = SphereContact{};
-  c.a = a;
-  c.b = b_entity;
-  c.b_particle = b_particle;
-  setSphereContactFrame(c, cp.normal);
-  const double depth_half = 0.5 * std::max(cp.depth, 0.0);
-  const double r_a = particles_.radius[a];
-  c.ra = roundCoefficient(r_a - depth_half);  // float-representable (SphereBatch)
-  const double ima = sb_.m[a].inv_mass, iia = sb_.m[a].inv_inertia;
-  double imb = 0.0, iib = 0.0, eff_d, r_eff;
-  if (b_particle) {
-    c.rb = roundCoefficient(rb_radius - depth_half);
-    imb = sb_.m[b_entity].inv_mass;
-    iib = sb_.m[b_entity].inv_inertia;
-    eff_d = 1.0 / (0.5 / r_a + 0.5 / rb_radius);
-    r_eff = r_a * rb_radius / (r_a + rb_radius);
-    c.key = (std::uint64_t(a) << 32) | (std::uint64_t(b_entity) << 8);
-  } else {
-    const Body& body = bodies_[b_entity - particles_.size()];
-    c.rb = 0.0;
-    c.ub = body.pointVelocity(cp.point);
-    c.wb = body.w;
-    eff_d = 2.0 * r_a;
-    r_eff = r_a;
-    c.key = (std::uint64_t(b_shape) << 40) | (std::uint64_t(a) << 8) | std::uint64_t(sub);
-  }
-  const ContactMaterial& m = materials_.pair(particles_.material[a], mat_b);
-  const double h = settings_.h;
-  const double tau = m.damping_time_s > 0.0 ? m.damping_time_s : settings_.contact_damping_steps * h;
-  const SpookCoefficients k =
-      SpookCoefficients::make(1.0 / hertzSecantStiffness(m, eff_d, std::max(cp.depth, 0.0)), tau, h);
-  c.sigma_n = roundCoefficient(k.sigma);
-  c.upsilon = k.upsilon;
-  c.rhs_n = k.a * cp.depth;  // -a g with the gap g = -depth (rounded in spookRhs)
-  setSphereContactDiagonals(c, ima, iia, imb, iib, settings_.friction_regularization);
-  c.mu = roundCoefficient(m.friction);
-  c.rolling_bound = iia + iib > 0.0 ? roundCoefficient(m.rolling * r_eff) : 0.0;
-  c.spin_bound = iia + iib > 0.0 ? roundCoefficient(hertzSpinFrictionArm(m, eff_d, cp.depth)) : 0.0;
-  c.restitution = m.restitution;
-  c.depth = cp.depth;
-}
-
-void World::addBodyContact(std::uint32_t ea, std::uint32_t eb, std::uint64_t key,
-                           const ContactPoint& cp, const ContactMaterial& m, double rolling_radius,
-                           double eff_d, bool sphere) {
-  BodyContact c;
-  c.a = ea;
-  c.b = eb;
-  c.key = key;
-  c.n = cp.normal;
-  orthonormalBasis(c.n, c.t1, c.t2);
-  const std::size_t np = particles_.size();
-  auto centre = [&](std::uint32_t e) { return e < np ? particles_.x[e] : bodies_[e - np].pose.pos; };
-  c.ra = cp.point - centre(ea);
-  c.rb = cp.point - centre(eb);
-  const Vec3 dirs[3] = {c.n, c.t1, c.t2};
-  const bool ma = sb_.movable[ea], mb = sb_.movable[eb];
-  c.inv_mass_a = ma ? sb_.m[ea].inv_mass : 0.0;
-  c.inv_mass_b = mb ? sb_.m[eb].inv_mass : 0.0;
-  double diag[kContactRows];
-  for (int k = 0; k < kContactRows; ++k) {
-    const Vec3 dir = k < 3 ? dirs[k] : dirs[(k - 2) % 3];  // rolling t1, t2; spin n
-    c.ang_a[k] = k < 3 ? Vec3(c.ra.cross(dir)) : dir;
-    c.ang_b[k] = k < 3 ? Vec3(c.rb.cross(dir)) : dir;
-    c.resp_a[k] = ma ? sb_.invInertiaTimes(ea, c.ang_a[k]) : Vec3::Zero();
-    c.resp_b[k] = mb ? sb_.invInertiaTimes(eb, c.ang_b[k]) : Vec3::Zero();
-    diag[k] = c.ang_a[k].dot(c.resp_a[k]) + c.ang_b[k].dot(c.resp_b[k]);
-    if (k < 3) diag[k] += c.inv_mass_a + c.inv_mass_b;
-  }
-  const double h = settings_.h;
-  const double tau = m.damping_time_s > 0.0 ? m.damping_time_s : settings_.contact_damping_steps * h;
-  const SpookCoefficients sk =
-      SpookCoefficients::make(1.0 / hertzSecantStiffness(m, eff_d, std::max(cp.depth, 0.0)), tau, h);
-  c.sigma[0] = sk.sigma;
-  c.upsilon = sk.upsilon;
-  c.rhs_n = sk.a * cp.depth;
-  for (int k = 1; k < kContactRows; ++k) c.sigma[k] = settings_.friction_regularization * diag[k];
-  for (int k = 0; k < kContactRows; ++k) c.inv_d[k] = diag[k] + c.sigma[k] > 0.0 ? 1.0 / (diag[k] + c.sigma[k]) : 0.0;
-  c.mu = m.friction;
-  c.rolling_bound = m.rolling * rolling_radius;
-  // Spin friction of the Hertz patch, for a sphere's point contact.
-  c.spin_bound = sphere ? hertzSpinFrictionArm(m, eff_d, cp.depth) : 0.0;
-  c.restitution = m.restitution;
-  c.depth = cp.depth;
-  body_contacts_.push_back(c);
-}
-
 // ------------------------------------------------------------ build rows ----
 
 void World::buildRows() {
   const double h = settings_.h;
   const double ideal_tau = settings_.joint_damping_steps * h;
   joint_rows_.clear();
-  std::vector<JointRow> bounded;
+  bounded_rows_.clear();
   for (std::uint32_t ji = 0; ji < joints_.size(); ++ji) {
     Joint& j = joints_[ji];
     if (!j.enabled) continue;
@@ -678,128 +279,25 @@ void World::buildRows() {
       r.row_in_joint = static_cast<std::uint8_t>(k);
       r.compliant = spec.holonomic && spec.compliance > 0.0;
       r.lambda = warm && k < j.impulse.size() ? j.impulse[k] : 0.0;
-      (spec.equality ? joint_rows_ : bounded).push_back(r);
+      (spec.equality ? joint_rows_ : bounded_rows_).push_back(r);
     }
   }
   problem_.num_equality_rows = static_cast<std::uint32_t>(joint_rows_.size());
-  joint_rows_.insert(joint_rows_.end(), bounded.begin(), bounded.end());
-}
-
-// ---------------------------------------------------------- impact stage ----
-
-void World::impactStage() {
-  // Sequential impact sub-stages: each solves Newton's law G v+ = -e G v-
-  // for the contacts approaching faster than the impact velocity, with the
-  // joints held at velocity level. A contact that starts approaching because
-  // of an earlier sub-stage (the next ball of a Newton's cradle) is an impact
-  // of the next sub-stage, so an impulse crosses a chain within one step.
-  const double vi = settings_.impact_velocity;
-  const double h = settings_.h;
-  int stage = 0;
-  for (; stage < settings_.impact_substages; ++stage) {
-    sphere_scratch_.clear();
-    impact_index_.clear();
-    // Which contacts are impacts (in parallel), then the impacts in order.
-    const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
-    impact_flag_.resize(nc);
-    auto normalVelocity = [&](const SphereContact& c) {
-      const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
-      return c.n.dot(sb_.m[c.a].v - vb);
-    };
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
-    for (std::int64_t i = 0; i < nc; ++i) {
-      const SphereContact& c = sphere_contacts_[i];
-      const double un = normalVelocity(c);
-      impact_flag_[i] = un < -vi && reachesContact(un, c.depth, c.upsilon, h);
-    }
-    for (std::uint32_t i = 0; i < sphere_contacts_.size(); ++i) {
-      if (!impact_flag_[i]) continue;
-      const SphereContact& c = sphere_contacts_[i];
-      const double un = normalVelocity(c);
-      SphereContact ic = c;
-      std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
-      ic.rhs_n = -c.restitution * un;
-      ic.dn = c.dn - c.sigma_n;  // Newton's law, no compliance
-      ic.inv_dn = 1.0 / ic.dn;
-      ic.sigma_n = 0.0;
-      impact_index_.push_back(i);
-      sphere_scratch_.push_back(ic);
-    }
-    impact_body_contacts_.clear();
-    impact_body_index_.clear();
-    bool bodies_hit = false;
-    for (std::uint32_t i = 0; i < body_contacts_.size(); ++i) {
-      const BodyContact& c = body_contacts_[i];
-      const double un = c.n.dot(sb_.m[c.a].v - sb_.m[c.b].v) + c.ang_a[0].dot(sb_.m[c.a].w) - c.ang_b[0].dot(sb_.m[c.b].w);
-      if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
-        BodyContact ic = c;
-        std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
-        ic.rhs_n = -c.restitution * un;
-        ic.inv_d[0] = 1.0 / (1.0 / c.inv_d[0] - c.sigma[0]);
-        ic.sigma[0] = 0.0;
-        impact_body_index_.push_back(i);
-        impact_body_contacts_.push_back(ic);
-        bodies_hit = true;
-      }
-    }
-    if (sphere_scratch_.empty() && impact_body_contacts_.empty()) break;
-    impact_rows_.clear();
-    std::uint32_t neq = 0;
-    if (bodies_hit) {
-      for (std::uint32_t k = 0; k < problem_.num_equality_rows; ++k) {
-        // Ideal joints hold at velocity level through the impact. Compliant
-        // rows (suspension springs, tyre deflection) either take no impulse
-        // (a finite stiffness needs a finite deflection, i.e. time, to build
-        // up force) or are held like the ideal ones (Settings).
-        if (joint_rows_[k].compliant && !settings_.impact_holds_compliant) continue;
-        JointRow r = joint_rows_[k];
-        r.rhs = 0.0;
-        r.lambda = 0.0;
-        if (r.compliant) {
-          // Held rigid: drop the row's compliance from its diagonal.
-          const double d = 1.0 / r.inv_d - r.sigma;
-          r.sigma = 1e-10 * d;
-          r.inv_d = 1.0 / (d + r.sigma);
-        } else {
-          r.sigma = 1e-10 / r.inv_d;
-        }
-        impact_rows_.push_back(r);
-      }
-      neq = static_cast<std::uint32_t>(impact_rows_.size());
-    }
-    SolverProblem p;
-    p.bodies = &sb_;
-    p.joint_rows = &impact_rows_;
-    p.num_equality_rows = neq;
-    p.body_contacts = &impact_body_contacts_;
-    p.sphere_contacts = &sphere_scratch_;
-    SolverSettings s;
-    s.max_iterations = settings_.impact_iterations;
-    s.tolerance = settings_.tolerance;
-    s.threads = 1;
-    stats_.impact = impact_hybrid_.solve(p, s);
-    stats_.impacts += static_cast<std::uint32_t>(sphere_scratch_.size() + impact_body_contacts_.size());
-    for (std::uint32_t k : impact_index_) sphere_contacts_[k].impacting = 1;
-    for (std::uint32_t k : impact_body_index_) body_contacts_[k].impacting = 1;
-  }
-  stats_.impact_substages = stage;
+  joint_rows_.insert(joint_rows_.end(), bounded_rows_.begin(), bounded_rows_.end());
 }
 
 // ---------------------------------------------------- forces, rhs, solve ----
 
 void World::spookRhs() {
-  // Upsilon G v with v the velocity after the impact stage, before forces.
+  // -a g + Upsilon G v (spook.h; the -a g part was set with the contact),
+  // with v the velocity after the impact stage, before forces.
   const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
 #pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
   for (std::int64_t i = 0; i < nc; ++i) {
     SphereContact& c = sphere_contacts_[i];
-    const Vec3 vb = c.b_particle ? sb_.m[c.b].v : c.ub;
-    c.rhs_n = roundCoefficient(c.rhs_n + c.upsilon * c.n.dot(sb_.m[c.a].v - vb));  // float (SphereBatch)
+    c.rhs_n = roundCoefficient(c.rhs_n + c.upsilon * normalVelocity(c, sb_));  // float (SphereBatch)
   }
-  for (auto& c : body_contacts_) {
-    const double un = c.n.dot(sb_.m[c.a].v - sb_.m[c.b].v) + c.ang_a[0].dot(sb_.m[c.a].w) - c.ang_b[0].dot(sb_.m[c.b].w);
-    c.rhs_n += c.upsilon * un;
-  }
+  for (auto& c : body_contacts_) c.rhs_n += c.upsilon * normalVelocity(c, sb_);
   for (auto& r : joint_rows_) r.rhs += r.upsilon * r.velocity(sb_);
 }
 
@@ -837,186 +335,22 @@ void World::applyForces() {
   }
 }
 
-void World::warmStart() {
-  // Looks the contacts' impulses up in the last step's; they are applied to
-  // the velocities once the sphere contacts are coloured (applyWarmStart).
-  stats_.warm_started = 0;
-  if (!settings_.warm_start) return;
-  // Particle pairs then particle-shape contacts, each in ascending key order:
-  // each thread merges its share of a range with the stored list from the
-  // first key of its share on (the result does not depend on the split).
-  auto lookUp = [&](const std::vector<StoredImpulse>& prev, std::uint32_t begin, std::uint32_t end) {
-    const std::int64_t n = std::int64_t(end) - begin;
-    std::uint32_t found = 0;
-#pragma omp parallel num_threads(threads_) if (n > kParallelMin) reduction(+ : found)
-    {
-      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const std::int64_t i0 = begin + n * t / nt, i1 = begin + n * (t + 1) / nt;
-      if (i0 < i1) {
-        const std::uint64_t first = sphere_contacts_[i0].key;
-        std::size_t cursor = std::size_t(
-            std::lower_bound(prev.begin(), prev.end(), first,
-                             [](const StoredImpulse& r, std::uint64_t k) { return r.key < k; }) -
-            prev.begin());
-        for (std::int64_t i = i0; i < i1; ++i) {
-          SphereContact& c = sphere_contacts_[i];
-          if (const StoredImpulse* s = findStored(prev, cursor, c.key)) {
-            s->restore(c.n, c.t1, c.t2, c.lambda);
-            ++found;
-          }
-        }
-      }
-    }
-    stats_.warm_started += found;
-  };
-  lookUp(prev_pp_, 0, num_pp_contacts_);
-  lookUp(prev_ps_, num_pp_contacts_, static_cast<std::uint32_t>(sphere_contacts_.size()));
-  std::size_t cursor = 0;
-  for (auto& c : body_contacts_) {
-    if (const StoredImpulse* s = findStored(prev_body_, cursor, c.key)) {
-      s->restore(c.n, c.t1, c.t2, c.lambda);
-      ++stats_.warm_started;
-    }
-  }
-  // Stored impulses are forces times the previous step: when h changes,
-  // rescale them so the warm start carries the same forces (otherwise a
-  // resting pile drops by the missing support on the first step at the new h).
-  if (last_h_ > 0.0 && last_h_ != settings_.h) {
-    const double scale = settings_.h / last_h_;
-    for (auto& c : sphere_contacts_)
-      for (double& l : c.lambda) l *= scale;
-    for (auto& c : body_contacts_)
-      for (double& l : c.lambda) l *= scale;
-    for (auto& r : joint_rows_) r.lambda *= scale;
-  }
-}
-
-void World::colorSphereContacts() {
-  // Greedy colouring in key order: contacts of one colour share no movable
-  // particle. Deterministic, so the sweep order is the same for any thread
-  // count. Up to kMaxColors colours (a particle that touches many smaller
-  // ones, as in the 60-700 mm PSD, needs a colour per contact); contacts
-  // beyond them run serially after the colours.
-  constexpr int kWords = kMaxColors / 64;
-  const std::uint32_t nc = static_cast<std::uint32_t>(sphere_contacts_.size());
-  color_masks_.assign(sb_.size() * kWords, 0);
-  color_count_.assign(kMaxColors + 1, 0);
-  color_slot_.resize(nc);
-  body_lane_contacts_.clear();
-  serial_contacts_.clear();
-  serial_source_.clear();
-  for (std::uint32_t i = 0; i < nc; ++i) {
-    SphereContact& c = sphere_contacts_[i];
-    std::uint64_t* ma = &color_masks_[std::size_t(c.a) * kWords];
-    const bool b_mov = c.b_particle && sb_.movable[c.b];
-    std::uint64_t* mb = b_mov ? &color_masks_[std::size_t(c.b) * kWords] : nullptr;
-    int color = kMaxColors;
-    for (int w = 0; w < kWords; ++w) {
-      const std::uint64_t used = mb ? ma[w] | mb[w] : ma[w];
-      if (~used == 0) continue;
-      const int bit = __builtin_ctzll(~used);
-      color = 64 * w + bit;
-      ma[w] |= 1ull << bit;
-      if (mb) mb[w] |= 1ull << bit;
-      break;
-    }
-    c.color = static_cast<std::uint16_t>(color);
-    color_slot_[i] = color_count_[color]++;  // place within its colour, in key order
-    if (color >= kMaxColors) {
-      serial_contacts_.push_back(c);
-      serial_source_.push_back(i);
-    } else if (!c.b_particle) {
-      body_lane_contacts_.push_back(i);
-    }
-  }
-  // The sweep order of the colours: those large enough to be worth a barrier
-  // first (swept in parallel), then the small ones (swept by one thread).
-  // The threshold is a constant, so the order does not depend on threads.
-  constexpr std::uint32_t kMinParallelColor = 256;
-  constexpr std::uint32_t W = kSphereBatchLanes;
-  color_first_lane_.assign(kMaxColors, 0);
-  problem_.batch_begin.assign(1, 0);
-  problem_.parallel_colors = 0;
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < kMaxColors; ++k) {
-      const bool large = color_count_[k] >= kMinParallelColor;
-      if (color_count_[k] == 0 || large != (pass == 0)) continue;
-      color_first_lane_[k] = problem_.batch_begin.back() * W;
-      problem_.batch_begin.push_back(problem_.batch_begin.back() + (color_count_[k] + W - 1) / W);
-      if (large) ++problem_.parallel_colors;
-    }
-  }
-}
-
-void World::packSphereBatches() {
-  // The sweeps stream through a solver-side copy in colour order: each
-  // colour's contacts packed kSphereBatchLanes to a batch (structure of
-  // arrays, solver.h), in key order within the colour; the contacts beyond
-  // kMaxColors are the plain list serial_contacts_. Impulses are copied back
-  // to the key-ordered list after the solve. Every contact has its own lane
-  // (colorSphereContacts), so the lanes are filled in parallel; the thread
-  // that fills a batch's lane 0 sets its lane count and padding.
-  constexpr std::uint32_t W = kSphereBatchLanes;
-  const std::uint32_t nbatches = problem_.batch_begin[problem_.numColors()];
-  sphere_batches_.resize(nbatches);
-  sphere_body_lanes_.clear();
-  batch_source_.resize(std::size_t(nbatches) * W);
-  const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nc > kParallelMin)
-  for (std::int64_t i = 0; i < nc; ++i) {
-    const SphereContact& c = sphere_contacts_[i];
-    if (c.color >= kMaxColors) continue;
-    const std::uint32_t in_color = color_slot_[i];
-    const std::uint32_t slot = color_first_lane_[c.color] + in_color;
-    const int l = static_cast<int>(slot % W);
-    SphereBatch& batch = sphere_batches_[slot / W];
-    batch.setLane(l, c);
-    batch_source_[slot] = static_cast<std::uint32_t>(i);
-    if (l == 0) {
-      batch.lanes = static_cast<std::uint8_t>(std::min(W, color_count_[c.color] - in_color));
-      batch.body_lanes = SphereBatch::kNoBodyLanes;
-      if (batch.lanes < W) batch.pad();  // the last batch of a colour
-    }
-  }
-  // Static and kinematic partners' velocities, in key order (one block per
-  // batch that has such a lane, in the order of its first such contact).
-  for (std::uint32_t i : body_lane_contacts_) {
-    const std::uint32_t slot = color_first_lane_[sphere_contacts_[i].color] + color_slot_[i];
-    sphere_batches_[slot / W].setBodyLane(static_cast<int>(slot % W), sphere_contacts_[i], sphere_body_lanes_);
-  }
-}
-
 void World::applyWarmStart() {
-  // The looked-up impulses (warmStart) on the velocities: colour by colour,
-  // so each particle takes its contacts' impulses in the same order for any
-  // thread count (one contact per movable particle in a colour: the large
-  // colours in parallel); then the small colours, the serial contacts, the
-  // body contacts and the joint rows.
+  // The looked-up impulses on the velocities: the sphere contacts colour by
+  // colour (ContactColouring::applyImpulses), then the body contacts and the
+  // joint rows.
   if (!settings_.warm_start) return;
-  const std::int64_t nparallel = problem_.parallel_colors;
-  const std::int64_t nc = static_cast<std::int64_t>(sphere_contacts_.size());
-  const std::vector<std::uint32_t>& begin = problem_.batch_begin;
-  SphereBatch* batches = sphere_batches_.data();
-#pragma omp parallel num_threads(threads_) if (nc > kParallelMin)
-  for (std::int64_t k = 0; k < nparallel; ++k) {
-#pragma omp for schedule(static)
-    for (std::int64_t i = begin[k]; i < std::int64_t(begin[k + 1]); ++i)
-      applySphereBatchImpulses(batches + i, batches + i + 1, sb_);
-  }
-  applySphereBatchImpulses(batches + begin[nparallel], batches + begin[problem_.numColors()], sb_);
-  for (const auto& c : serial_contacts_) applySphereContactImpulse(c, sb_);
+  colouring_.applyImpulses(problem_, sb_, static_cast<std::int64_t>(sphere_contacts_.size()), threads_);
   for (const auto& c : body_contacts_) applyBodyContactImpulse(c, sb_);
   for (const auto& r : joint_rows_) r.apply(sb_, r.lambda);
 }
 
 void World::solveMain() {
+  // problem_'s sphere batches and serial contacts are set by colouring_.
   problem_.bodies = &sb_;
   problem_.joint_rows = &joint_rows_;
   problem_.body_contacts = &body_contacts_;
-  problem_.sphere_batches = &sphere_batches_;
-  problem_.sphere_body_lanes = &sphere_body_lanes_;
   problem_.sphere_friction_regularization = settings_.friction_regularization;
-  problem_.sphere_contacts = &serial_contacts_;
   SolverSettings s;
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;
@@ -1024,17 +358,7 @@ void World::solveMain() {
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());
-  constexpr std::uint32_t W = kSphereBatchLanes;
-  const std::int64_t nb_i = static_cast<std::int64_t>(sphere_batches_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nb_i * W > kParallelMin)
-  for (std::int64_t k = 0; k < nb_i; ++k) {
-    const SphereBatch& batch = sphere_batches_[k];
-    for (int l = 0; l < batch.lanes; ++l) batch.getImpulses(l, sphere_contacts_[batch_source_[k * W + l]]);
-  }
-  for (std::size_t i = 0; i < serial_contacts_.size(); ++i) {
-    std::copy(std::begin(serial_contacts_[i].lambda), std::end(serial_contacts_[i].lambda),
-              std::begin(sphere_contacts_[serial_source_[i]].lambda));
-  }
+  colouring_.readImpulses(sphere_contacts_, threads_);
 }
 
 // ------------------------------------------------------------- integrate ----
@@ -1068,58 +392,8 @@ void World::integrate() {
 }
 
 void World::storeImpulses() {
-  // Contacts that were not solved because both sides are fixed by sleep keep
-  // their stored impulses (a key-ordered merge), so a pile that wakes starts
-  // warm instead of from zero (Wang, Servin & Berglund 2016).
-  const bool any_asleep = stats_.sleeping > 0;
-  auto keepFrozen = [&](const std::vector<StoredImpulse>& prev, auto frozen) {
-    kept_.clear();
-    if (!any_asleep) return;
-    for (const StoredImpulse& r : prev)
-      if (frozen(r.key)) kept_.push_back(r);
-  };
-  auto mergeKept = [&](std::vector<StoredImpulse>& list) {
-    if (kept_.empty()) return;
-    merged_.clear();
-    std::merge(list.begin(), list.end(), kept_.begin(), kept_.end(), std::back_inserter(merged_),
-               [](const StoredImpulse& a, const StoredImpulse& b) { return a.key < b.key; });
-    list.swap(merged_);
-  };
-  const std::size_t np = particles_.size();
-  auto fixedParticle = [&](std::uint64_t i) { return i < np && !sb_.movable[i]; };
-  keepFrozen(prev_pp_, [&](std::uint64_t k) { return fixedParticle(k >> 32) && fixedParticle((k >> 8) & 0xFFFFFFu); });
-  prev_pp_.resize(num_pp_contacts_);
-  const std::int64_t npp = num_pp_contacts_;
-  double pen = 0.0;  // the largest penetration, read in the same passes
-#pragma omp parallel for schedule(static) num_threads(threads_) if (npp > kParallelMin) reduction(max : pen)
-  for (std::int64_t i = 0; i < npp; ++i) {
-    const SphereContact& c = sphere_contacts_[i];
-    prev_pp_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
-    pen = std::max(pen, c.depth);
-  }
-  mergeKept(prev_pp_);
-  // Particle-shape contacts here are with non-dynamic shapes; keep only those
-  // with static ones (a kinematic shape moves: its old normal is stale).
-  keepFrozen(prev_ps_, [&](std::uint64_t k) {
-    const std::uint64_t shape = k >> 40;
-    return fixedParticle((k >> 8) & 0xFFFFFFFFu) && shape < shapes_.size() &&
-           bodies_[shapes_[shape].body].motion == MotionType::Static;
-  });
-  const std::size_t nps = sphere_contacts_.size() - num_pp_contacts_;
-  prev_ps_.resize(nps);
-  const std::int64_t nps_i = static_cast<std::int64_t>(nps);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nps_i > kParallelMin) reduction(max : pen)
-  for (std::int64_t i = 0; i < nps_i; ++i) {
-    const SphereContact& c = sphere_contacts_[num_pp_contacts_ + i];
-    prev_ps_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
-    pen = std::max(pen, c.depth);
-  }
-  mergeKept(prev_ps_);
-  prev_body_.resize(body_contacts_.size());
-  for (std::size_t i = 0; i < body_contacts_.size(); ++i) {
-    const BodyContact& c = body_contacts_[i];
-    prev_body_[i].store(c.key, c.n, c.t1, c.t2, c.lambda);
-  }
+  double pen = warm_start_.store(sphere_contacts_, contact_generation_.numParticlePairs(), body_contacts_, sb_,
+                                 stats_.sleeping > 0, shapes_, bodies_, settings_.h, threads_);
   for (auto& j : joints_) j.impulse.fill(0.0);
   for (const auto& r : joint_rows_) {
     if (r.row_in_joint < joints_[r.joint].impulse.size()) joints_[r.joint].impulse[r.row_in_joint] = r.lambda;

@@ -12,6 +12,7 @@
 
 #include <Eigen/Dense>
 
+#include "berm_sim/core/contact_key.h"
 #include "berm_sim/core/math.h"
 
 namespace berm_sim {
@@ -70,7 +71,7 @@ struct SphereContact {
   double restitution = 0.0;
   double depth = 0.0;            // penetration at generation [m]
   double lambda[kContactRows] = {};  // impulses [N s], [N m s]
-  std::uint64_t key = 0;         // identity for warm starting
+  ContactKey key;                // identity for warm starting
 };
 
 /// Contact involving at least one rigid body with a full inertia tensor.
@@ -87,7 +88,7 @@ struct BodyContact {
   double sigma[kContactRows] = {};
   double mu = 0.0, rolling_bound = 0.0, spin_bound = 0.0, restitution = 0.0, depth = 0.0;
   double lambda[kContactRows] = {};
-  std::uint64_t key = 0;
+  ContactKey key;                // identity for warm starting
 };
 
 /// One scalar row of a joint: J = [la aa | lb ab] on entities a and b, plus
@@ -120,6 +121,16 @@ struct JointRow {
     for (int k = 0; k < n_extra; ++k) s.m[extra[k]].w += dl * extra_m_ang[k];
   }
 };
+
+/// Normal velocity G_n v of a contact, approaching < 0 [m/s] (the impact
+/// stage's test and the SPOOK right-hand side, model.md section 1).
+inline double normalVelocity(const SphereContact& c, const SolverBodies& s) {
+  const Vec3 vb = c.b_particle ? s.m[c.b].v : c.ub;
+  return c.n.dot(s.m[c.a].v - vb);
+}
+inline double normalVelocity(const BodyContact& c, const SolverBodies& s) {
+  return c.n.dot(s.m[c.a].v - s.m[c.b].v) + c.ang_a[0].dot(s.m[c.a].w) - c.ang_b[0].dot(s.m[c.b].w);
+}
 
 /// Lanes per SphereBatch: contacts solved together by one vector kernel.
 constexpr int kSphereBatchLanes = 4;

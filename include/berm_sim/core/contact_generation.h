@@ -1,0 +1,71 @@
+// The step's first stage: contact generation from the positions at the start
+// of the step. The particle pairs come from a Verlet list over the particle
+// grid (WorldSettings::pair_skin), particles on shapes from grid queries,
+// shape pairs from an AABB tree; each pair's narrow phase is looked up in
+// the shape-pair table (shape_pair_table.h). The stage owns its scratch,
+// reused from step to step, so that a steady step allocates nothing.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "berm_sim/core/broadphase_grid.h"
+#include "berm_sim/core/collide.h"
+#include "berm_sim/core/solver.h"
+#include "berm_sim/core/step_context.h"
+#include "berm_sim/core/step_stats.h"
+#include "berm_sim/core/trimesh.h"
+
+namespace berm_sim {
+
+class ContactGeneration {
+ public:
+  /// Replaces `sphere` with the particle pairs' contacts (the first
+  /// numParticlePairs(), in key order) followed by the particles' contacts
+  /// with static and kinematic shapes, and `body` with every contact that
+  /// has a dynamic body on a side (particle-shape, then shape-shape sorted
+  /// by key). Sets stats.pairs_rebuilt and stats.candidate_pairs.
+  void run(const StepContext& ctx, std::vector<SphereContact>& sphere, std::vector<BodyContact>& body,
+           StepStats& stats);
+  std::uint32_t numParticlePairs() const { return num_particle_pairs_; }
+
+ private:
+  void particlePairs(const StepContext& ctx, std::vector<SphereContact>& sphere, StepStats& stats);
+  bool pairListStale(const StepContext& ctx, double grid_margin) const;
+  void rebuildPairList(const StepContext& ctx, double grid_margin);
+  void particlesOnShapes(const StepContext& ctx, std::vector<SphereContact>& sphere, std::vector<BodyContact>& body);
+  void particlesOnPlane(const StepContext& ctx, std::uint32_t s, const Pose& pose,
+                        std::vector<SphereContact>& sphere, std::vector<BodyContact>& body);
+  void shapePairs(const StepContext& ctx, std::vector<BodyContact>& body);
+  bool joined(std::uint32_t body_a, std::uint32_t body_b) const;
+  /// Particle i's n contacts cps[0, n) with shape s: sphere contacts if
+  /// the shape's body is not dynamic, else body contacts.
+  void emitParticleShape(const StepContext& ctx, std::uint32_t s, std::uint32_t i, const ContactPoint* cps, int n,
+                         double eff_diameter, std::vector<SphereContact>& sphere,
+                         std::vector<BodyContact>& body) const;
+
+  std::uint32_t num_particle_pairs_ = 0;
+  // Particle pairs (Verlet list, WorldSettings::pair_skin).
+  ParticleGrid grid_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;  // candidate pairs, sorted
+  std::vector<Vec3> pairs_x_;    // (particles) centres when pairs_ and grid_ were built
+  std::vector<double> pairs_r_;  // (particles) ... and radii
+  double pairs_margin_ = -1.0, pairs_skin_ = -1.0, pairs_setting_ = -2.0, pairs_cell_ = -1.0;  // ... and settings
+  std::vector<std::uint8_t> pair_valid_;  // (candidate pairs) the pair touches
+  std::vector<ContactPoint> pair_cp_;     // (candidate pairs) ... there
+  std::vector<std::uint32_t> pair_hits_;  // the touching candidates, in pair order
+  // Particles on shapes.
+  std::vector<std::uint32_t> query_;     // particles near a shape
+  std::vector<std::uint8_t> plane_hit_;  // (particles) touches the plane being tested
+  std::vector<ContactPoint> plane_cp_;   // (particles) ... there
+  Shape particle_sphere_;                // a particle as a sphere shape, for the pair table
+  // Shape pairs.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> joined_;  // bodies joined by a joint (a < b), sorted
+  std::vector<Pose> shape_poses_;   // (shapes) world poses
+  std::vector<Aabb> shape_bounds_;  // (shapes) world bounds
+  AabbTree shape_tree_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> shape_pairs_;  // overlapping bounds, sorted
+};
+
+}  // namespace berm_sim

@@ -1,0 +1,46 @@
+// The impact stage (model.md section 1): before the main solve, Newton's
+// impact law G v+ = -e G v- for the contacts that approach faster than
+// WorldSettings::impact_velocity, in sequential sub-stages, with the ideal
+// joints held at velocity level. It changes the velocities and marks the
+// impacting contacts; the stage owns its scratch and its solver.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "berm_sim/core/solver.h"
+#include "berm_sim/core/step_stats.h"
+#include "berm_sim/core/world_settings.h"
+
+namespace berm_sim {
+
+class ImpactStage {
+ public:
+  /// Runs the sub-stages on the velocities in `sb`; joint_rows: the step's,
+  /// the first num_equality_rows of them equality rows. Sets contacts'
+  /// `impacting`, and stats.impact, impacts and impact_substages.
+  void run(const WorldSettings& settings, SolverBodies& sb, std::vector<SphereContact>& sphere,
+           std::vector<BodyContact>& body, const std::vector<JointRow>& joint_rows,
+           std::uint32_t num_equality_rows, int threads, StepStats& stats);
+
+ private:
+  /// The impacts of one sub-stage into sphere_/body_ (zero impulses, Newton's
+  /// right-hand side, no compliance on the normal row).
+  void collectImpacts(const WorldSettings& settings, const SolverBodies& sb, const std::vector<SphereContact>& sphere,
+                      const std::vector<BodyContact>& body, int threads);
+  /// The equality joint rows held at velocity level (G v+ = 0) through the
+  /// impact, into rows_.
+  void holdJoints(const WorldSettings& settings, const std::vector<JointRow>& joint_rows,
+                  std::uint32_t num_equality_rows);
+
+  std::vector<std::uint8_t> sphere_flag_;    // (sphere contacts) an impact in this sub-stage
+  std::vector<std::uint32_t> sphere_index_;  // the impacting sphere contacts
+  std::vector<SphereContact> sphere_;        // ... as impact rows
+  std::vector<std::uint32_t> body_index_;    // the impacting body contacts
+  std::vector<BodyContact> body_;            // ... as impact rows
+  std::vector<JointRow> rows_;               // the held joint rows
+  SolverProblem problem_;
+  HybridSolver solver_;
+};
+
+}  // namespace berm_sim

@@ -1,0 +1,126 @@
+// The impact stage (impact_stage.h; model.md section 1).
+#include "berm_sim/core/impact_stage.h"
+
+#include <algorithm>
+#include <iterator>
+
+#include "berm_sim/core/step_context.h"
+
+namespace berm_sim {
+namespace {
+
+/// Whether an approaching contact (normal velocity un < 0, penetration
+/// depth) is an impact this step: it is when the gap closes within the
+/// step, or when the SPOOK normal row would already act on it, which for
+/// gap g happens once g < tau |un| (from -a g + Upsilon un > un). Without the
+/// second condition the compliant row would brake the approach over a few
+/// steps, inelastically, before Newton's law is applied.
+bool reachesContact(double un, double depth, double upsilon, double h) {
+  const double d = 0.25 * (1.0 / upsilon - 1.0);  // tau / h
+  return -depth < (d + 1.0) * h * -un;
+}
+
+}  // namespace
+
+void ImpactStage::collectImpacts(const WorldSettings& settings, const SolverBodies& sb,
+                                 const std::vector<SphereContact>& sphere, const std::vector<BodyContact>& body,
+                                 int threads) {
+  const double vi = settings.impact_velocity;
+  const double h = settings.h;
+  sphere_.clear();
+  sphere_index_.clear();
+  // Which contacts are impacts (in parallel), then the impacts in order.
+  const std::int64_t nc = static_cast<std::int64_t>(sphere.size());
+  sphere_flag_.resize(nc);
+#pragma omp parallel for schedule(static) num_threads(threads) if (nc > kParallelMin)
+  for (std::int64_t i = 0; i < nc; ++i) {
+    const SphereContact& c = sphere[i];
+    const double un = normalVelocity(c, sb);
+    sphere_flag_[i] = un < -vi && reachesContact(un, c.depth, c.upsilon, h);
+  }
+  for (std::uint32_t i = 0; i < sphere.size(); ++i) {
+    if (!sphere_flag_[i]) continue;
+    const SphereContact& c = sphere[i];
+    SphereContact ic = c;
+    std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
+    ic.rhs_n = -c.restitution * normalVelocity(c, sb);
+    ic.dn = c.dn - c.sigma_n;  // Newton's law, no compliance
+    ic.inv_dn = 1.0 / ic.dn;
+    ic.sigma_n = 0.0;
+    sphere_index_.push_back(i);
+    sphere_.push_back(ic);
+  }
+  body_.clear();
+  body_index_.clear();
+  for (std::uint32_t i = 0; i < body.size(); ++i) {
+    const BodyContact& c = body[i];
+    const double un = normalVelocity(c, sb);
+    if (un < -vi && reachesContact(un, c.depth, c.upsilon, h)) {
+      BodyContact ic = c;
+      std::fill(std::begin(ic.lambda), std::end(ic.lambda), 0.0);
+      ic.rhs_n = -c.restitution * un;
+      ic.inv_d[0] = 1.0 / (1.0 / c.inv_d[0] - c.sigma[0]);
+      ic.sigma[0] = 0.0;
+      body_index_.push_back(i);
+      body_.push_back(ic);
+    }
+  }
+}
+
+void ImpactStage::holdJoints(const WorldSettings& settings, const std::vector<JointRow>& joint_rows,
+                             std::uint32_t num_equality_rows) {
+  rows_.clear();
+  for (std::uint32_t k = 0; k < num_equality_rows; ++k) {
+    // Ideal joints hold at velocity level through the impact. Compliant
+    // rows (suspension springs, tyre deflection) either take no impulse (a
+    // finite stiffness needs a finite deflection, i.e. time, to build up
+    // force) or are held like the ideal ones (WorldSettings).
+    if (joint_rows[k].compliant && !settings.impact_holds_compliant) continue;
+    JointRow r = joint_rows[k];
+    r.rhs = 0.0;
+    r.lambda = 0.0;
+    if (r.compliant) {
+      // Held rigid: drop the row's compliance from its diagonal.
+      const double d = 1.0 / r.inv_d - r.sigma;
+      r.sigma = 1e-10 * d;
+      r.inv_d = 1.0 / (d + r.sigma);
+    } else {
+      r.sigma = 1e-10 / r.inv_d;
+    }
+    rows_.push_back(r);
+  }
+}
+
+void ImpactStage::run(const WorldSettings& settings, SolverBodies& sb, std::vector<SphereContact>& sphere,
+                      std::vector<BodyContact>& body, const std::vector<JointRow>& joint_rows,
+                      std::uint32_t num_equality_rows, int threads, StepStats& stats) {
+  // Sequential sub-stages: each solves Newton's law for the contacts
+  // approaching faster than the impact velocity. A contact that starts
+  // approaching because of an earlier sub-stage (the next ball of a Newton's
+  // cradle) is an impact of the next sub-stage, so an impulse crosses a
+  // chain within one step.
+  int stage = 0;
+  for (; stage < settings.impact_substages; ++stage) {
+    collectImpacts(settings, sb, sphere, body, threads);
+    if (sphere_.empty() && body_.empty()) break;
+    // The joints take part only when a body is hit.
+    rows_.clear();
+    if (!body_.empty()) holdJoints(settings, joint_rows, num_equality_rows);
+    problem_.bodies = &sb;
+    problem_.joint_rows = &rows_;
+    problem_.num_equality_rows = static_cast<std::uint32_t>(rows_.size());
+    problem_.body_contacts = &body_;
+    problem_.sphere_contacts = &sphere_;
+    SolverSettings s;
+    s.max_iterations = settings.impact_iterations;
+    s.tolerance = settings.tolerance;
+    s.threads = 1;
+    stats.impact = solver_.solve(problem_, s);
+    stats.impacts += static_cast<std::uint32_t>(sphere_.size() + body_.size());
+    for (std::uint32_t k : sphere_index_) sphere[k].impacting = 1;
+    for (std::uint32_t k : body_index_) body[k].impacting = 1;
+  }
+  stats.impact_substages = stage;
+}
+
+}  // namespace berm_sim
