@@ -10,7 +10,7 @@ float64 angle_deg
 string resolution                # coarse, full
 uint32 particles
 bool stopped                     # the berm arrested the truck
-string end_reason                # stopped, passed, time_limit
+string end_reason                # stopped, passed, berm_end (the truck reached an end of the berm), time_limit
 bool passed_c1
 bool passed_c2                   # false in S1 (C2 does not apply)
 float64 c1_x_m

@@ -323,6 +323,11 @@ int runCommand(int argc, char** argv) {
   } else {
     std::printf("%s\n", summary);
   }
+  if (r.end_reason == "berm_end")
+    std::fprintf(stderr,
+                 "berm_sim: warning: the truck reached an end of the %g m berm, where the end wall holds the rock: the "
+                 "verdict is not about the berm; run again with a longer --length\n",
+                 r.length_m);
   return 0;
 }
 

@@ -242,6 +242,16 @@ std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& fi
   return st.particles.size();
 }
 
+BermEndLimits bermEndLimits(double start_lo_y, double start_hi_y, double length_m) {
+  const double slack = 1.0;  // [m]: the drift of a truck that starts beyond an end
+  BermEndLimits l;
+  l.y_lo = start_lo_y < 0.0 ? start_lo_y - slack : 0.0;
+  l.y_hi = start_hi_y > length_m ? start_hi_y + slack : length_m;
+  return l;
+}
+
+bool beyondBermEnd(const BermEndLimits& l, double lo_y, double hi_y) { return lo_y < l.y_lo || hi_y > l.y_hi; }
+
 struct ScenarioRun::Impl {
   ScenarioSpec spec;
   std::chrono::steady_clock::time_point wall0;
@@ -256,10 +266,25 @@ struct ScenarioRun::Impl {
   Vec3 start = Vec3::Zero();
   double t0 = 0.0, next_out = 0.0, slow_since = -1.0, clear_x = 0.0;
   double sweeps_sum = 0.0;
+  BermEndLimits end_limits;  // beyond them the run ends as "berm_end"
   bool ended = false;
   /// Records an output sample when one is due.
   void sample();
+  /// Sets end_limits from the berm and the placed truck.
+  void setBermEndLimits();
+  /// The truck's bounds reach beyond a berm end (end_y_lo, end_y_hi).
+  bool atBermEnd() const;
 };
+
+void ScenarioRun::Impl::setBermEndLimits() {
+  const Aabb box = truckBounds(*world, *truck);
+  end_limits = bermEndLimits(box.lo.y(), box.hi.y(), geometry.length);
+}
+
+bool ScenarioRun::Impl::atBermEnd() const {
+  const Aabb box = truckBounds(*world, *truck);
+  return beyondBermEnd(end_limits, box.lo.y(), box.hi.y());
+}
 
 ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl>()) {
   Impl& I = *d_;
@@ -403,6 +428,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   I.t0 = world.time();
   res.end_reason = "time_limit";
   I.clear_x = 0.5 * g.baseWidth();
+  I.setBermEndLimits();
   I.sample();
   res.wall_setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - I.wall0).count();
 }
@@ -486,6 +512,14 @@ bool ScenarioRun::step() {
   for (std::uint32_t tb : I.tyres) min_x = std::min(min_x, world.body(tb).pose.pos.x());
   if (!I.ended && min_x > I.clear_x + 2.5) {
     res.end_reason = "passed";
+    I.ended = true;
+  }
+  // A truck that rides along the berm to one of its ends meets rock held by
+  // the end wall (a boundary the study's berm does not have): what follows
+  // says nothing about the berm, so the run ends there (docs/fidelity.md,
+  // "S3, beta 10 deg").
+  if (!I.ended && I.atBermEnd()) {
+    res.end_reason = "berm_end";
     I.ended = true;
   }
   if (!I.ended) I.sample();

@@ -174,6 +174,7 @@ SweepRunSummary runSummary(const ScenarioResult& r) {
   s.resolution = r.resolution;
   s.particles = r.particles;
   s.stopped = r.stopped;
+  s.end_reason = r.end_reason;
   s.passed_c1 = r.criteria.passed_c1;
   s.passed_c2 = r.lines.c2_applies && r.criteria.passed_c2;
   s.c2_applies = r.lines.c2_applies;
@@ -204,6 +205,7 @@ SweepRunSummary readRunSummary(const std::string& file) {
   s.resolution = y.getString("resolution");
   s.particles = static_cast<std::size_t>(y.getDouble("particles"));
   s.stopped = y.getBool("stopped");
+  s.end_reason = y.has("end_reason") ? y.getString("end_reason") : std::string();
   s.passed_c1 = y.getBool("passed_c1");
   s.c2_applies = y.has("passed_c2");  // null in S1
   s.passed_c2 = s.c2_applies && y.getBool("passed_c2");
@@ -379,7 +381,7 @@ std::vector<CriticalRow> criticalVelocities(const std::vector<SweepRunSummary>& 
 std::string resultsCsv(const std::vector<SweepRunSummary>& runs) {
   std::ostringstream o;
   o << "run,scenario,angle_deg,berm,height_m,top_width_m,speed_kmh,resolution,particles,stopped,passed_c1,passed_c2,"
-       "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s,seed\n";
+       "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s,seed,end_reason\n";
   for (const SweepRunSummary& r : runs) {
     const std::string run = r.run.empty() ? sweepRunDir(SweepSpec(), r.config, r.speed_kmh).substr(5) : r.run;
     o << run << "," << scenarioName(r.config.scenario) << "," << csvNum(r.config.angle_deg)
@@ -388,7 +390,7 @@ std::string resultsCsv(const std::vector<SweepRunSummary>& runs) {
       << (r.passed_c1 ? 1 : 0) << "," << (r.c2_applies ? (r.passed_c2 ? "1" : "0") : "") << ","
       << csvNum(r.max_wheel_pos_m) << "," << csvNum(r.c1_x_m) << "," << (r.c2_applies ? csvNum(r.c2_x_m) : "") << ","
       << csvNum(r.max_wheel_x_m) << "," << csvNum(r.max_climb_m) << "," << csvNum(r.wall_s) << "," << r.config.seed
-      << "\n";
+      << "," << r.end_reason << "\n";
   }
   return o.str();
 }

@@ -125,11 +125,11 @@ check "seeds: one berm task, seed 2's" grep -q "^  - {.*seed: 2}  # berms/tri_H2
 check "seeds: ... alone" test "$(grep -c '^  - ' "$T/berms.tasks")" = 1
 check "seeds: 4 run tasks" test "$(grep -c '^  - ' "$T/runs.tasks")" = 4
 check "seeds: seed 2's run folders named _s2" test -e "$SEEDS/runs/S2_tri_H2_s2_40kmh/result.json"
-check "seeds: results.csv has a seed column" grep -q ",wall_s,seed$" "$SEEDS/results.csv"
+check "seeds: results.csv has a seed column" grep -q ",wall_s,seed,end_reason$" "$SEEDS/results.csv"
 check "seeds: seed 1's runs as the first sweep's (but wall_s)" \
-  diff <(grep -E '^S2_tri_H2_(30|40)kmh,' "$OUT/results.csv" | cut -d, -f1-17,19) \
-       <(grep -E '^S2_tri_H2_(30|40)kmh,' "$SEEDS/results.csv" | cut -d, -f1-17,19)
-check "seeds: two seed 2 runs" test "$(grep -c ',2$' "$SEEDS/results.csv")" = 2
+  diff <(grep -E '^S2_tri_H2_(30|40)kmh,' "$OUT/results.csv" | cut -d, -f1-17,19-) \
+       <(grep -E '^S2_tri_H2_(30|40)kmh,' "$SEEDS/results.csv" | cut -d, -f1-17,19-)
+check "seeds: two seed 2 runs" test "$(grep -c ',2,[a-z_]*$' "$SEEDS/results.csv")" = 2
 check "seeds: a C1 row per seed, each over 2 seeds" \
   test "$(grep -cE '^S2,90,tri,2,[^,]*,C1,([^,]*,){9}[12],2,' "$SEEDS/critical_velocities.csv")" = 2
 check "seeds: the table prints the spread" grep -qE "^S2_tri_H2 +C1 .* 2, " "$WORK/out6.txt"

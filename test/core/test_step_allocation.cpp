@@ -18,6 +18,20 @@
 
 #include "berm_sim/core/pile_scene.h"
 
+// Under AddressSanitizer (the sanitizer job builds test_core with it) the
+// replacement would take new/delete away from ASan's checks for the whole
+// binary: it is left out there, and the tests below skip.
+#if defined(__SANITIZE_ADDRESS__)
+#define BERM_SIM_COUNT_NEW 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BERM_SIM_COUNT_NEW 0
+#endif
+#endif
+#ifndef BERM_SIM_COUNT_NEW
+#define BERM_SIM_COUNT_NEW 1
+#endif
+
 namespace {
 
 std::atomic<bool> g_counting{false};
@@ -37,6 +51,7 @@ void* allocateAligned(std::size_t n, std::align_val_t al) {
 
 }  // namespace
 
+#if BERM_SIM_COUNT_NEW
 void* operator new(std::size_t n) {
   if (void* p = allocate(n)) return p;
   throw std::bad_alloc();
@@ -73,6 +88,7 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::fre
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+#endif
 
 namespace berm_sim {
 namespace {
@@ -138,6 +154,7 @@ double settledScene(World& w) {
 }  // namespace
 
 TEST(StepAllocation, SettledSceneStepsAllocateNothing) {
+  if (!BERM_SIM_COUNT_NEW) GTEST_SKIP() << "operator new is ASan's in this build";
   World::Settings s;
   s.iterations = 50;
   s.tolerance = 1e-4;
@@ -160,6 +177,7 @@ TEST(StepAllocation, SettledSceneStepsAllocateNothing) {
 
 /// The counter sees an allocation (so the test above can fail).
 TEST(StepAllocation, CounterCountsAllocations) {
+  if (!BERM_SIM_COUNT_NEW) GTEST_SKIP() << "operator new is ASan's in this build";
   static std::vector<int>* volatile sink = nullptr;  // volatile: the pair is not optimised away
   g_allocations = 0;
   g_counting = true;

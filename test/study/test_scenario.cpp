@@ -206,6 +206,50 @@ TEST(Scenario, EachScenarioReleasesTheTruckAsSectionSixSays) {
   std::remove(file.c_str());
 }
 
+// A truck that rides along the berm beyond one of its ends ends the run as
+// "berm_end" (docs/fidelity.md, S3 at beta 10 deg: past the end, the end wall
+// holds the rock; the study's berm has no such wall). On a berm file without
+// particles, S3 at beta 10 deg runs along y at v cos 10 deg and toward the
+// berm at only v sin 10 deg: it reaches y = 60 m (about 7 s) long before its
+// wheels are 2.5 m past the far toe ("passed": over 10 s).
+TEST(Scenario, ATruckThatRidesBeyondABermEndEndsTheRunThere) {
+  const BermEndLimits inside = bermEndLimits(10.0, 25.0, 60.0);
+  EXPECT_EQ(inside.y_lo, 0.0);
+  EXPECT_EQ(inside.y_hi, 60.0);
+  EXPECT_FALSE(beyondBermEnd(inside, 0.5, 59.5));
+  EXPECT_TRUE(beyondBermEnd(inside, 0.5, 60.1));
+  EXPECT_TRUE(beyondBermEnd(inside, -0.1, 20.0));
+  // A truck wider than the berm is long starts beyond both ends: 1 m of drift.
+  const BermEndLimits wide = bermEndLimits(-2.0, 8.0, 6.0);
+  EXPECT_EQ(wide.y_lo, -3.0);
+  EXPECT_EQ(wide.y_hi, 9.0);
+  EXPECT_FALSE(beyondBermEnd(wide, -2.9, 8.9));
+  EXPECT_TRUE(beyondBermEnd(wide, -2.0, 9.1));
+
+  const std::string file = "/tmp/test_scenario_berm_end_" + std::to_string(::getpid()) + ".berm";
+  BermState st;
+  st.params = scenarioBermParams(s1(10.0, ""));
+  st.params.length_m = 60.0;
+  saveBermState(file, st);
+  ScenarioSpec spec = s1(20.0, file);
+  spec.scenario = Scenario::S3;
+  spec.angle_deg = 10.0;
+  spec.max_time_s = 12.0;
+  spec.threads = 1;
+  const ScenarioResult r = runScenario(spec);
+  std::remove(file.c_str());
+  ASSERT_FALSE(r.chassis.empty());
+  const double y_end = r.chassis.back().pose.pos.y();
+  std::printf("S3 beta 10 deg on an empty 60 m berm: %s after %.2f s, chassis at y %.2f m\n", r.end_reason.c_str(),
+              r.chassis.back().t, y_end);
+  EXPECT_EQ(r.end_reason, "berm_end");
+  EXPECT_FALSE(r.stopped);
+  // The bumper is about 7.5 m ahead of the chassis centre, along y here.
+  EXPECT_GT(y_end, 60.0 - 9.0);
+  EXPECT_LT(y_end, 60.0);
+  EXPECT_LT(r.chassis.back().t, spec.max_time_s - 1.0);
+}
+
 TEST(Scenario, BackAnalysisBermIsTheFullScaleTest) {
   // model.md section 3: height 1.8 m, top width 3.2 m, base width 9.5 m, 30 m.
   const BermGeometry g = backAnalysisBerm();

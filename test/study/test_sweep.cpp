@@ -394,7 +394,7 @@ TEST(SweepSeeds, EachSeedOnItsBermWithItsCriticalVelocityAndTheSpread) {
   const std::string results = readTextFile(out + "/results.csv");
   EXPECT_EQ(results.substr(0, results.find('\n')),
             "run,scenario,angle_deg,berm,height_m,top_width_m,speed_kmh,resolution,particles,stopped,passed_c1,passed_c2,"
-            "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s,seed");
+            "stop_position_m,c1_x_m,c2_x_m,max_wheel_x_m,max_climb_m,wall_s,seed,end_reason");
   const auto rows = readCsv(out + "/results.csv");
   ASSERT_EQ(rows.size(), 14u);
   std::map<std::string, int> per_seed;

@@ -95,6 +95,17 @@ struct ChassisSample {
   Vec3 v = Vec3::Zero();
 };
 
+/// The truck's extent along the berm (y, [m]) beyond which a run ends as
+/// "berm_end" (ScenarioResult::end_reason): the berm's ends (0, length), or
+/// 1 m beyond the truck's start where it starts beyond one (a berm shorter
+/// than the truck is wide: tests, demos).
+struct BermEndLimits {
+  double y_lo = 0.0, y_hi = 0.0;
+};
+BermEndLimits bermEndLimits(double start_lo_y, double start_hi_y, double length_m);
+/// The truck's bounds [lo_y, hi_y] reach beyond the limits.
+bool beyondBermEnd(const BermEndLimits& l, double lo_y, double hi_y);
+
 struct ScenarioResult {
   Scenario scenario = Scenario::S2;
   std::string berm;               // geometry type
@@ -109,7 +120,10 @@ struct ScenarioResult {
   CriteriaLines lines;
   CriteriaResult criteria;
   bool stopped = false;           // arrested: no longer approaching the berm
-  std::string end_reason;         // "stopped", "passed", "time_limit"
+  /// "stopped", "passed", "time_limit", or "berm_end": the truck rode along
+  /// the berm beyond one of its ends (the run says nothing about the berm
+  /// after that; a longer berm is needed).
+  std::string end_reason;
   double stop_time_s = 0.0;       // simulated time at the end [s]
   double stopping_distance_m = 0.0;  // chassis travel from release to the end [m]
   double first_contact_t = -1.0;  // first tyre-berm contact [s] (-1: none)

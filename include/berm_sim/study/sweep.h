@@ -71,6 +71,7 @@ struct SweepRunSummary {
   std::string resolution;
   std::size_t particles = 0;
   bool stopped = false;
+  std::string end_reason;  // result.json's ("berm_end": the truck reached an end of the berm)
   bool passed_c1 = false;
   bool passed_c2 = false;
   bool c2_applies = true;
