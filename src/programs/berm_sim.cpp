@@ -28,6 +28,7 @@
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/fill_progress.h"
 #include "berm_sim/study/package_files.h"
+#include "berm_sim/study/pass_bands.h"
 #include "berm_sim/study/scenario.h"
 #include "berm_sim/study/tilt_box.h"
 #include "berm_sim/study/truck_validation.h"
@@ -188,7 +189,7 @@ bool printTruckStatic(const Options& o) {
     const AxleLoads& a = loads[i];
     const double table_pct = 100.0 * a.table_front_kN / (a.table_front_kN + a.table_rear_kN);
     const double ef = a.front_kN / a.table_front_kN - 1.0, er = a.rear_kN / a.table_rear_kN - 1.0;
-    const bool ok = std::abs(ef) <= 0.05 && std::abs(er) <= 0.05 && std::abs(a.front_pct - table_pct) <= 2.0;
+    const bool ok = passes(a);
     pass = pass && ok;
     out(
         "%s\"%s\": {\"front_kN\": %.1f, \"rear_kN\": %.1f, \"total_kN\": %.1f, \"front_pct\": %.2f, "
@@ -210,7 +211,7 @@ bool printSuspensionDrop(const Options& o) {
   bo.threads = o.threads;
   const BounceResult r = runBounceTest(bo);
   const double ratio = r.f_measured_hz / r.f_heave_2dof_hz;
-  const bool pass = std::abs(ratio - 1.0) <= 0.10;
+  const bool pass = passes(r);
   out(
       "{\"validation\": \"suspension-drop\", \"state\": \"%s\", \"drop_m\": %.2f, \"sprung_mass_t\": %.1f, "
       "\"k_total_N_m\": %.4g, \"f_heave_1dof_hz\": %.4f, \"f_heave_2dof_hz\": %.4f, \"f_measured_hz\": %.4f, "
@@ -228,11 +229,7 @@ bool printStraightLine(const Options& o) {
   so.h = o.hOr(1e-3);
   so.threads = o.threads;
   const StraightLineResult r = runStraightLine(so);
-  const bool grows = r.joint_pos_last_m > 2 * r.joint_pos_first_m + 1e-6 ||
-                     r.joint_ang_last_rad > 2 * r.joint_ang_first_rad + 1e-6;
-  const bool pass = r.distance_m >= so.distance_m && r.max_heading_change_deg <= 0.5 && !grows &&
-                    std::max(r.joint_pos_first_m, r.joint_pos_last_m) < 1e-3 &&
-                    std::max(r.joint_ang_first_rad, r.joint_ang_last_rad) < 1e-3;
+  const bool pass = passes(r, so.distance_m);
   out(
       "{\"validation\": \"straight-line\", \"state\": \"%s\", \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
       "\"distance_m\": %.2f, \"duration_s\": %.3f, \"max_heading_change_deg\": %.4f, \"max_lateral_drift_m\": %.4f, "
@@ -254,7 +251,7 @@ bool printCoastDown(const Options& o) {
   co.speed_kmh = o.speed_kmh;
   co.duration_s = o.duration_s;
   const CoastDownResult r = runCoastDown(co);
-  const bool pass = coastDownPasses(r.rolling_resistance_pct, r.r2);
+  const bool pass = passes(r);
   out(
       "{\"validation\": \"coast-down\", \"state\": \"%s\", \"release_speed_kmh\": %.2f, \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
       "\"duration_s\": %g, \"deceleration_m_s2\": %.5f, \"rolling_resistance_pct\": %.3f, \"r2\": %.5f, "
@@ -322,8 +319,7 @@ bool printBermRelax(const Options& o) {
     saveBermState(o.save_file, st);
     std::fprintf(stderr, "berm_sim: berm-relax: saved %s\n", o.save_file.c_str());
   }
-  const bool pass = back_analysis || (b.batter_deg_left >= 35.0 && b.batter_deg_left <= 39.0 &&
-                                      b.batter_deg_right >= 35.0 && b.batter_deg_right <= 39.0);
+  const bool pass = back_analysis || passes(b);
   out(
       "{\"validation\": \"berm-relax\", \"geometry\": \"%s\", \"height_m\": %g, \"top_width_m\": %g, "
       "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
@@ -331,14 +327,14 @@ bool printBermRelax(const Options& o) {
       "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
       "\"relax_s\": %.2f, \"relax_settled\": %s, \"relax_exclude_fraction\": %g, \"ke_threshold_j\": %.3g, \"relax_ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
       "\"final_ke_per_particle_j\": %.3g, \"ravelling\": %zu, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, "
-      "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [35, 39], \"pass\": %s}\n",
+      "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [%g, %g], \"pass\": %s}\n",
       spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
       spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
       b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
       b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", spec.relax_exclude_fraction,
       b.ke_threshold_j_per_particle, b.relax_ke_threshold_j,
       b.final_ke_criterion_j, b.final_ke_per_particle_j, b.ravelling, b.final_max_speed_m_s, settings.h, o.threads,
-      b.wall_s,
+      b.wall_s, pass_bands::kBatterDeg.lo, pass_bands::kBatterDeg.hi,
       back_analysis ? "null" : pass ? "true" : "false");
   emit();
   return pass;
@@ -382,7 +378,7 @@ bool printBackAnalysis(const Options& o) {
   if (o.all) writeScenarioOutputs(o.report_dir + "/back_analysis", r);
   SideFigures l, rt;
   sideFigures(r, l, rt);
-  const bool pass = backAnalysisSidePasses(l) && backAnalysisSidePasses(rt);
+  const bool pass = passes(l) && passes(rt);
   out(
       "{\"validation\": \"back-analysis\", \"climb_m_left\": %.3f, \"climb_m_right\": %.3f, \"disp_m_left\": %.3f, "
       "\"disp_m_right\": %.3f, \"resolution\": \"%s\", \"psd_scale\": %g, \"particles\": %zu, \"length_m\": %g, "
@@ -394,8 +390,8 @@ bool printBackAnalysis(const Options& o) {
       l.climb_m, rt.climb_m, l.disp_m, rt.disp_m, r.resolution.c_str(), r.psd_scale, r.particles, r.length_m,
       r.stopped ? "true" : "false", r.end_reason.c_str(), r.first_contact_t, s.h, s.iterations,
       s.impact_holds_compliant ? "held" : "free", static_cast<unsigned long long>(s.seed), r.mean_sweeps,
-      r.max_residual_impact, r.stop_time_s, kBackAnalysisClimbMin,
-      kBackAnalysisClimbMax, kBackAnalysisDispMin, kBackAnalysisDispMax, pass ? "true" : "false", r.wall_s);
+      r.max_residual_impact, r.stop_time_s, pass_bands::kClimbM.lo,
+      pass_bands::kClimbM.hi, pass_bands::kDispM.lo, pass_bands::kDispM.hi, pass ? "true" : "false", r.wall_s);
   emit();
   return pass;
 }
@@ -440,8 +436,7 @@ bool printTiltBox(const Options& o) {
   char slide_deg[32] = "null", creep_m[32] = "null";
   if (r.slide_deg > 0.0) std::snprintf(slide_deg, sizeof slide_deg, "%.2f", r.slide_deg);
   if (r.slid && spec.slip_window_s > 0.0) std::snprintf(creep_m, sizeof creep_m, "%.4f", r.creep_m);
-  const bool calibrated = spec.mu_s == 0.5 && spec.mu_r == 0.2;
-  const bool in_band = r.slid && r.tilt_deg >= 39.0 && r.tilt_deg <= 43.0;
+  const std::optional<bool> band = passes(r, spec.mu_s, spec.mu_r);
   out(
       "{\"validation\": \"tilt-box\", \"tilt_deg\": %.2f, \"onset_deg\": %.2f, \"slid\": %s, \"mu_s\": %g, "
       "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
@@ -449,17 +444,17 @@ bool printTiltBox(const Options& o) {
       "\"rig_inside_m\": %g, \"rig_height_m\": %g, \"psd\": %s, \"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
       "\"slip_window_s\": %g, \"creep_m\": %s, \"slide_deg\": %s, "
       "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
-      "\"wall_s\": %.1f, \"target_deg\": [39, 43], \"pass\": %s}\n",
+      "\"wall_s\": %.1f, \"target_deg\": [%g, %g], \"pass\": %s}\n",
       r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
       (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
       r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, jsonString(spec.psd.name).c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
       spec.slip_window_s, creep_m, slide_deg,
       spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
-      calibrated ? (in_band ? "true" : "false") : "null");
+      pass_bands::kTiltDeg.lo, pass_bands::kTiltDeg.hi, band ? (*band ? "true" : "false") : "null");
   emit();
   // Other friction pairs are a parameter study, not a check: only a rig that
   // never slid fails them.
-  return calibrated ? in_band : r.slid;
+  return band ? *band : r.slid;
 }
 
 /// `validate all`: every validation, then the Markdown report.

@@ -12,8 +12,7 @@
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/yaml_util.h"
 #include "berm_sim/study/package_files.h"
-#include "berm_sim/study/scenario.h"
-#include "berm_sim/study/truck_validation.h"
+#include "berm_sim/study/pass_bands.h"
 
 namespace berm_sim {
 
@@ -25,6 +24,12 @@ std::string num(double v, int digits = 3) {
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
+
+/// "lo-hi" of a band.
+std::string band(const PassBand& b) { return num(b.lo) + "-" + num(b.hi); }
+
+/// A relative tolerance as "5 %".
+std::string percent(double rel) { return num(100.0 * rel) + " %"; }
 
 struct Table {
   std::ostringstream md;
@@ -46,36 +51,45 @@ void truckStatic(Table& t, const YamlNode& y) {
     const YamlNode s = states.child(st);
     const std::string v = "truck-static (" + st + ")";
     const double ef = d(s, "front_error_pct"), er = d(s, "rear_error_pct");
-    t.row(v, "front axle load [kN]", num(d(s, "front_kN"), 4), num(d(s, "table5_front_kN"), 4) + " (Table 5)", "5 %",
-          std::abs(ef) <= 5.0);
-    t.row(v, "rear axle load [kN]", num(d(s, "rear_kN"), 4), num(d(s, "table5_rear_kN"), 4) + " (Table 5)", "5 %",
-          std::abs(er) <= 5.0);
+    const std::string tol = percent(pass_bands::kAxleLoadTolerance);
+    t.row(v, "front axle load [kN]", num(d(s, "front_kN"), 4), num(d(s, "table5_front_kN"), 4) + " (Table 5)", tol,
+          axleLoadPasses(ef / 100.0));
+    t.row(v, "rear axle load [kN]", num(d(s, "rear_kN"), 4), num(d(s, "table5_rear_kN"), 4) + " (Table 5)", tol,
+          axleLoadPasses(er / 100.0));
     const double fp = d(s, "front_pct"), tp = d(s, "table5_front_pct");
-    t.row(v, "front share [%]", num(fp, 4), num(tp, 4) + " (Table 5)", "2 points", std::abs(fp - tp) <= 2.0);
+    t.row(v, "front share [%]", num(fp, 4), num(tp, 4) + " (Table 5)",
+          num(pass_bands::kFrontShareTolerancePts) + " points", frontSharePasses(fp, tp));
   }
 }
 
 void coastDown(Table& t, const YamlNode& y) {
   const double rr = d(y, "rolling_resistance_pct"), r2 = d(y, "r2");
-  t.row("coast-down", "rolling resistance [% of weight]", num(rr), "0.4-0.6 (the study's model, ~0.5)", "band",
-        rr >= kCoastDownMinPct && rr <= kCoastDownMaxPct);
-  t.row("coast-down", "linearity of the decay R^2", num(r2, 5), "> 0.98", "-", r2 > kCoastDownMinR2);
+  t.row("coast-down", "rolling resistance [% of weight]", num(rr),
+        band(pass_bands::kRollingResistancePct) + " (the study's model, ~0.5)", "band",
+        pass_bands::kRollingResistancePct.contains(rr));
+  t.row("coast-down", "linearity of the decay R^2", num(r2, 5), "> " + num(pass_bands::kCoastDownMinR2), "-",
+        r2 > pass_bands::kCoastDownMinR2);
 }
 
 void suspensionDrop(Table& t, const YamlNode& y) {
   const double f = d(y, "f_measured_hz"), ref = d(y, "f_heave_2dof_hz");
-  t.row("suspension-drop", "bounce frequency [Hz]", num(f), num(ref) + " (heave-pitch model)", "10 %",
-        std::abs(f / ref - 1.0) <= 0.10);
+  t.row("suspension-drop", "bounce frequency [Hz]", num(f), num(ref) + " (heave-pitch model)",
+        percent(pass_bands::kBounceFrequencyTolerance), bounceFrequencyPasses(f / ref));
   t.row("suspension-drop", "damping ratio", num(d(y, "damping_ratio_measured")), "-", "-", -1);
 }
 
 void straightLine(Table& t, const YamlNode& y) {
   const double hd = d(y, "max_heading_change_deg");
-  t.row("straight-line", "heading change over 100 m [deg]", num(hd), "0", "0.5 deg", hd <= 0.5);
+  t.row("straight-line", "heading change over 100 m [deg]", num(hd), "0",
+        num(pass_bands::kMaxHeadingChangeDeg) + " deg", headingPasses(hd));
   const double je = std::max(d(y, "joint_error_first_m"), d(y, "joint_error_last_m"));
   const double ja = std::max(d(y, "joint_angle_first_rad"), d(y, "joint_angle_last_rad"));
-  t.row("straight-line", "joint position error [m]", num(je), "0", "1e-3 m, not growing", y.getBool("pass") || je < 1e-3);
-  t.row("straight-line", "joint angle error [rad]", num(ja), "0", "1e-3 rad, not growing", y.getBool("pass") || ja < 1e-3);
+  // The verdict on growth is the validation's own (its "pass").
+  t.row("straight-line", "joint position error [m]", num(je), "0",
+        num(pass_bands::kMaxJointErrorM) + " m, not growing", y.getBool("pass") || je < pass_bands::kMaxJointErrorM);
+  t.row("straight-line", "joint angle error [rad]", num(ja), "0",
+        num(pass_bands::kMaxJointErrorRad) + " rad, not growing",
+        y.getBool("pass") || ja < pass_bands::kMaxJointErrorRad);
 }
 
 void bermRelax(Table& t, const YamlNode& y) {
@@ -84,8 +98,8 @@ void bermRelax(Table& t, const YamlNode& y) {
                         num(d(y, "particles"), 7) + " particles)";
   for (const char* side : {"left", "right"}) {
     const double a = d(y, side[0] == 'l' ? "batter_deg_left" : "batter_deg_right");
-    t.row(v, std::string("relaxed batter angle, ") + side + " [deg]", num(a, 4), "~37 (the study)", "35-39",
-          a >= 35.0 && a <= 39.0);
+    t.row(v, std::string("relaxed batter angle, ") + side + " [deg]", num(a, 4), "~37 (the study)",
+          band(pass_bands::kBatterDeg), pass_bands::kBatterDeg.contains(a));
   }
   t.row(v, "packing fraction", num(d(y, "packing_fraction")), "~0.6 (model.md section 5)", "-", -1);
 }
@@ -94,9 +108,11 @@ void tiltBox(Table& t, const YamlNode& y) {
   const std::string v = "tilt-box (mu_s " + num(d(y, "mu_s")) + ", mu_r " + num(d(y, "mu_r")) + ", rig " +
                         num(d(y, "rig_inside_m")) + " m, " + num(d(y, "particles"), 7) + " particles)";
   const double a = d(y, "tilt_deg");
-  const bool calibrated = d(y, "mu_s") == 0.5 && d(y, "mu_r") == 0.2 && d(y, "rig_inside_m") == 0.72;
-  t.row(v, "tilt angle at slide [deg]", num(a, 4), "39-43 (measured)", "band",
-        calibrated ? (a >= 39.0 && a <= 43.0) : -1);
+  // The band applies to the calibration itself: its friction pair on the full rig.
+  const bool calibrated =
+      isTiltBoxCalibration(d(y, "mu_s"), d(y, "mu_r")) && d(y, "rig_inside_m") == pass_bands::kTiltBoxRigInsideM;
+  t.row(v, "tilt angle at slide [deg]", num(a, 4), band(pass_bands::kTiltDeg) + " (measured)", "band",
+        calibrated ? pass_bands::kTiltDeg.contains(a) : -1);
 }
 
 void backAnalysis(Table& t, const YamlNode& y) {
@@ -108,18 +124,20 @@ void backAnalysis(Table& t, const YamlNode& y) {
     const char* key;
     const char* name;
     const char* model;
-    double lo, hi;
+    PassBand band;
   };
-  for (const F f : {F{"climb_m_left", "wheel climb, left [m]", "climb_m", kBackAnalysisClimbMin, kBackAnalysisClimbMax},
-                    F{"climb_m_right", "wheel climb, right [m]", "climb_m", kBackAnalysisClimbMin, kBackAnalysisClimbMax},
-                    F{"disp_m_left", "wheel displacement, left [m]", "disp_m", kBackAnalysisDispMin, kBackAnalysisDispMax},
-                    F{"disp_m_right", "wheel displacement, right [m]", "disp_m", kBackAnalysisDispMin, kBackAnalysisDispMax}}) {
+  using pass_bands::kClimbM;
+  using pass_bands::kDispM;
+  for (const F f : {F{"climb_m_left", "wheel climb, left [m]", "climb_m", kClimbM},
+                    F{"climb_m_right", "wheel climb, right [m]", "climb_m", kClimbM},
+                    F{"disp_m_left", "wheel displacement, left [m]", "disp_m", kDispM},
+                    F{"disp_m_right", "wheel displacement, right [m]", "disp_m", kDispM}}) {
     const double val = d(y, f.key), meas = d(m, f.key);
     char target[128];
-    std::snprintf(target, sizeof target, "%s measured (study model %s); band %s-%s", num(meas).c_str(),
-                  num(d(sm, f.model)).c_str(), num(f.lo).c_str(), num(f.hi).c_str());
+    std::snprintf(target, sizeof target, "%s measured (study model %s); band %s", num(meas).c_str(),
+                  num(d(sm, f.model)).c_str(), band(f.band).c_str());
     t.row(v, f.name, num(val) + " (" + num(100.0 * (val / meas - 1.0), 2) + " %)", target, "band",
-          val >= f.lo && val <= f.hi);
+          f.band.contains(val));
   }
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "berm_sim/assets/asset_error.h"
+#include "berm_sim/study/pass_bands.h"
 #include "berm_sim/study/truck_validation.h"
 
 namespace berm_sim {
@@ -75,9 +76,10 @@ TEST(Truck, StaticWeightDistributionMatchesTable5) {
                 "total/weight %.5f, max speed %.1e m/s\n",
                 a.state.c_str(), a.front_kN, a.table_front_kN, a.rear_kN, a.table_rear_kN, a.front_pct, table_pct,
                 a.total_kN / a.weight_kN, a.max_speed_m_s);
-    EXPECT_NEAR(a.front_kN / a.table_front_kN, 1.0, 0.05) << a.state;
-    EXPECT_NEAR(a.rear_kN / a.table_rear_kN, 1.0, 0.05) << a.state;
-    EXPECT_NEAR(a.front_pct, table_pct, 2.0) << a.state;
+    EXPECT_NEAR(a.front_kN / a.table_front_kN, 1.0, pass_bands::kAxleLoadTolerance) << a.state;
+    EXPECT_NEAR(a.rear_kN / a.table_rear_kN, 1.0, pass_bands::kAxleLoadTolerance) << a.state;
+    EXPECT_NEAR(a.front_pct, table_pct, pass_bands::kFrontShareTolerancePts) << a.state;
+    EXPECT_TRUE(passes(a)) << a.state;
     EXPECT_NEAR(a.total_kN / a.weight_kN, 1.0, 0.005) << a.state;  // force balance
     EXPECT_LT(a.max_speed_m_s, 0.01) << a.state;
   }
@@ -123,7 +125,7 @@ TEST(Truck, CoastDownIsLinearAndMatchesTyreDamping) {
               100.0 * decel_damping / g, fr, 100.0 * decel_rolling / g, r.r2, r.max_heading_change_deg);
   EXPECT_GT(fr, 0.0) << "config/truck.yaml gives the tyres no rolling resistance";
   EXPECT_NEAR(r.initial_speed_m_s, 50.0 / 3.6, 0.05);
-  EXPECT_GT(r.r2, 0.98);
+  EXPECT_GT(r.r2, pass_bands::kCoastDownMinR2);
   EXPECT_NEAR(r.rolling_resistance_pct / expected_pct, 1.0, 0.1);
   EXPECT_LT(r.max_heading_change_deg, 0.5);
 }

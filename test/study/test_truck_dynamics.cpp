@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "berm_sim/study/pass_bands.h"
 #include "berm_sim/study/truck_validation.h"
 
 namespace berm_sim {
@@ -53,7 +54,8 @@ TEST(TruckDynamics, DropTestBounceFrequencyMatchesSuspension) {
 
   EXPECT_NEAR(r.sprung_mass_kg, 592900.0, 1.0);  // 180 t + 52.9 t + 360 t
   EXPECT_GE(r.crossings, 6);
-  EXPECT_NEAR(r.f_measured_hz / r.f_heave_2dof_hz, 1.0, 0.10);
+  EXPECT_NEAR(r.f_measured_hz / r.f_heave_2dof_hz, 1.0, pass_bands::kBounceFrequencyTolerance);
+  EXPECT_TRUE(passes(r));
   EXPECT_NEAR(r.f_measured_chassis_hz / r.f_heave_2dof_hz, 1.0, 0.10);
   EXPECT_NEAR(r.f_measured_modal_hz[r.heave_mode] / r.f_heave_2dof_hz, 1.0, 0.10);
   const int pitch_mode = 1 - r.heave_mode;  // the other modal coordinate: the pitch inertia
@@ -93,16 +95,18 @@ TEST(TruckDynamics, StraightLineHoldsHeadingAndJointErrorsDoNotGrow) {
 
   EXPECT_NEAR(r.initial_speed_m_s, 60.0 / 3.6, 1e-6);
   EXPECT_GE(r.distance_m, o.distance_m);
-  EXPECT_LT(r.max_heading_change_deg, 0.5);
-  EXPECT_LT(r.joint_pos_first_m, 1e-3);
-  EXPECT_LT(r.joint_pos_last_m, 1e-3);
-  EXPECT_LE(r.joint_pos_last_m, 2.0 * r.joint_pos_first_m + 1e-6);
-  EXPECT_LT(r.joint_ang_first_rad, 1e-3);
-  EXPECT_LT(r.joint_ang_last_rad, 1e-3);
-  EXPECT_LE(r.joint_ang_last_rad, 2.0 * r.joint_ang_first_rad + 1e-6);
+  using namespace pass_bands;
+  EXPECT_LT(r.max_heading_change_deg, kMaxHeadingChangeDeg);
+  EXPECT_LT(r.joint_pos_first_m, kMaxJointErrorM);
+  EXPECT_LT(r.joint_pos_last_m, kMaxJointErrorM);
+  EXPECT_LE(r.joint_pos_last_m, kJointErrorGrowth * r.joint_pos_first_m + kJointErrorSlack);
+  EXPECT_LT(r.joint_ang_first_rad, kMaxJointErrorRad);
+  EXPECT_LT(r.joint_ang_last_rad, kMaxJointErrorRad);
+  EXPECT_LE(r.joint_ang_last_rad, kJointErrorGrowth * r.joint_ang_first_rad + kJointErrorSlack);
+  EXPECT_TRUE(passes(r, o.distance_m));
   for (const auto& j : r.joints) {  // joint by joint, too
-    EXPECT_LE(j.pos_last_m, 2.0 * j.pos_first_m + 1e-6) << j.name;
-    EXPECT_LE(j.ang_last_rad, 2.0 * j.ang_first_rad + 1e-6) << j.name;
+    EXPECT_LE(j.pos_last_m, kJointErrorGrowth * j.pos_first_m + kJointErrorSlack) << j.name;
+    EXPECT_LE(j.ang_last_rad, kJointErrorGrowth * j.ang_first_rad + kJointErrorSlack) << j.name;
   }
 }
 

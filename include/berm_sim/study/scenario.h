@@ -142,16 +142,7 @@ struct SideFigures {
 /// The left and right figures of a result (largest over each side's tyres).
 void sideFigures(const ScenarioResult& r, SideFigures& left, SideFigures& right);
 
-/// The back analysis' pass band (issue #9): on each side a climb within
-/// 0.50-0.75 m and a displacement within 1.45-2.10 m, the study's model
-/// (0.54 m, 1.6 m) within 10 %, widened to the measured scatter (climb
-/// 0.57 / 0.70 m, displacement 1.64 / 2.03 m; model.md section 3).
-constexpr double kBackAnalysisClimbMin = 0.50, kBackAnalysisClimbMax = 0.75;
-constexpr double kBackAnalysisDispMin = 1.45, kBackAnalysisDispMax = 2.10;
-inline bool backAnalysisSidePasses(const SideFigures& s) {
-  return s.climb_m >= kBackAnalysisClimbMin && s.climb_m <= kBackAnalysisClimbMax && s.disp_m >= kBackAnalysisDispMin &&
-         s.disp_m <= kBackAnalysisDispMax;
-}
+/// The back analysis' pass band per side: pass_bands.h (passes(SideFigures)).
 
 /// The PSD scale of the coarse resolution preset: particles 2x the study's
 /// size, 1/8 of the count.

@@ -49,14 +49,7 @@ struct CoastDownResult {
   std::vector<double> t, v;             // samples (every 0.1 s)
 };
 
-/// The coast-down's pass band: the study's model decelerates with an
-/// effective rolling resistance of about 0.5 % of the weight (model.md
-/// section 3); config/truck.yaml's tyre rolling resistance is calibrated to
-/// it, so the band is 0.4-0.6 % with a linear decay (R^2 > 0.98).
-constexpr double kCoastDownMinPct = 0.4, kCoastDownMaxPct = 0.6, kCoastDownMinR2 = 0.98;
-inline bool coastDownPasses(double rolling_resistance_pct, double r2) {
-  return r2 > kCoastDownMinR2 && rolling_resistance_pct >= kCoastDownMinPct && rolling_resistance_pct <= kCoastDownMaxPct;
-}
+// The pass bands of these validations: pass_bands.h.
 
 struct CoastDownOptions {
   std::string config_file;
