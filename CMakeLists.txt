@@ -92,9 +92,12 @@ if(NOT BERM_SIM_CORE_ONLY)
   find_package(urdfdom REQUIRED)   # Debian: urdfdom::urdfdom_model, which pulls in TinyXML and console_bridge
   find_package(assimp REQUIRED)    # assimp::assimp
   find_package(yaml-cpp REQUIRED)  # yaml-cpp
+  # nlohmann::json (header-only): the JSON berm_sim writes (json_line.h),
+  # PUBLIC because json_line.h works on nlohmann::ordered_json.
+  find_package(nlohmann_json 3.2 REQUIRED)  # nlohmann_json::nlohmann_json
   file(GLOB BERM_SIM_ASSETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/assets/*.cpp)
   add_library(berm_sim_assets ${BERM_SIM_ASSETS_SOURCES})
-  target_link_libraries(berm_sim_assets PUBLIC berm_sim_core yaml-cpp
+  target_link_libraries(berm_sim_assets PUBLIC berm_sim_core yaml-cpp nlohmann_json::nlohmann_json
                         PRIVATE urdfdom::urdfdom_model assimp::assimp)
   target_compile_options(berm_sim_assets PRIVATE -Wall -Wextra -Wno-unused-parameter)
   set_target_properties(berm_sim_assets PROPERTIES POSITION_INDEPENDENT_CODE ON)

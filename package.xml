@@ -20,12 +20,14 @@
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>
 
-  <!-- assets: URDF (urdfdom, TinyXML for package.xml), meshes, YAML config
-       (yaml-cpp is in the installed headers) -->
+  <!-- assets: URDF (urdfdom, TinyXML for package.xml), meshes, YAML config,
+       the JSON berm_sim writes (yaml-cpp and nlohmann::json, header-only,
+       are in the installed headers; Debian: nlohmann-json3-dev) -->
   <depend>liburdfdom-dev</depend>
   <depend>tinyxml</depend>
   <depend>assimp</depend>
   <depend>yaml-cpp</depend>
+  <depend>nlohmann-json-dev</depend>
 
   <!-- render: off-screen OpenGL (OSMesa), PNG frames, text overlays;
        run.mp4 through the ffmpeg program. The overlay font is Debian's

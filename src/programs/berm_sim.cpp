@@ -11,7 +11,6 @@
 // input file was rejected or the simulation blew up.
 #include <algorithm>
 #include <chrono>
-#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +20,7 @@
 
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
-#include "berm_sim/assets/json_string.h"
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/psd.h"
@@ -144,39 +143,22 @@ struct Options {
   double hOr(double dflt) const { return h > 0.0 ? h : dflt; }
 };
 
-// The JSON of the validation being run: out() appends, emit() prints it on
-// stdout (one line) and keeps it for the `validate all` report.
-std::string g_json;
-std::vector<std::string> g_emitted;
-
-void out(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-void out(const char* fmt, ...) {
-  char buf[4096];
-  va_list ap;
-  va_start(ap, fmt);
-  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  if (n < static_cast<int>(sizeof buf)) {
-    g_json += buf;
-    return;
+/// The validations' JSON objects: each printed on stdout as one line, and
+/// kept for the `validate all` report.
+struct Emitted {
+  std::vector<Json> lines;
+  void operator()(Json j) {
+    std::fputs((jsonLine(j) + "\n").c_str(), stdout);
+    std::fflush(stdout);
+    lines.push_back(std::move(j));
   }
-  std::string big(static_cast<std::size_t>(n) + 1, '\0');
-  va_start(ap, fmt);
-  std::vsnprintf(&big[0], big.size(), fmt, ap);
-  va_end(ap);
-  big.pop_back();
-  g_json += big;
-}
+};
 
-void emit() {
-  std::fputs(g_json.c_str(), stdout);
-  std::fflush(stdout);
-  while (!g_json.empty() && g_json.back() == '\n') g_json.pop_back();
-  g_emitted.push_back(g_json);
-  g_json.clear();
-}
+/// printf's %.*f and %.*g as JSON numbers (null when not finite).
+Json fx(double v, int decimals) { return jsonFixed(v, decimals); }
+Json sg(double v, int digits = 6) { return jsonSig(v, digits); }
 
-bool printTruckStatic(const Options& o) {
+bool printTruckStatic(const Options& o, Emitted& emit) {
   std::fprintf(stderr, "berm_sim: truck-static: settling the empty and the loaded truck (6 s + 2 s averaging each)\n");
   TruckStaticOptions so;
   so.config_file = o.config;
@@ -184,26 +166,24 @@ bool printTruckStatic(const Options& o) {
   so.threads = o.threads;
   const std::vector<AxleLoads> loads = runTruckStatic(so);
   bool pass = true;
-  out("{\"validation\": \"truck-static\", \"states\": {");
-  for (std::size_t i = 0; i < loads.size(); ++i) {
-    const AxleLoads& a = loads[i];
+  Json states = Json::object();
+  for (const AxleLoads& a : loads) {
     const double table_pct = 100.0 * a.table_front_kN / (a.table_front_kN + a.table_rear_kN);
     const double ef = a.front_kN / a.table_front_kN - 1.0, er = a.rear_kN / a.table_rear_kN - 1.0;
     const bool ok = passes(a);
     pass = pass && ok;
-    out(
-        "%s\"%s\": {\"front_kN\": %.1f, \"rear_kN\": %.1f, \"total_kN\": %.1f, \"front_pct\": %.2f, "
-        "\"weight_kN\": %.1f, \"table5_front_kN\": %.0f, \"table5_rear_kN\": %.0f, \"table5_front_pct\": %.2f, "
-        "\"front_error_pct\": %.2f, \"rear_error_pct\": %.2f, \"max_speed_m_s\": %.2g, \"pass\": %s}",
-        i ? ", " : "", a.state.c_str(), a.front_kN, a.rear_kN, a.total_kN, a.front_pct, a.weight_kN,
-        a.table_front_kN, a.table_rear_kN, table_pct, 100 * ef, 100 * er, a.max_speed_m_s, ok ? "true" : "false");
+    states[a.state] = Json{{"front_kN", fx(a.front_kN, 1)},        {"rear_kN", fx(a.rear_kN, 1)},
+                           {"total_kN", fx(a.total_kN, 1)},        {"front_pct", fx(a.front_pct, 2)},
+                           {"weight_kN", fx(a.weight_kN, 1)},      {"table5_front_kN", fx(a.table_front_kN, 0)},
+                           {"table5_rear_kN", fx(a.table_rear_kN, 0)}, {"table5_front_pct", fx(table_pct, 2)},
+                           {"front_error_pct", fx(100 * ef, 2)},   {"rear_error_pct", fx(100 * er, 2)},
+                           {"max_speed_m_s", sg(a.max_speed_m_s, 2)}, {"pass", ok}};
   }
-  out("}, \"h_s\": %g, \"pass\": %s}\n", o.hOr(1e-3), pass ? "true" : "false");
-  emit();
+  emit(Json{{"validation", "truck-static"}, {"states", states}, {"h_s", sg(o.hOr(1e-3))}, {"pass", pass}});
   return pass;
 }
 
-bool printSuspensionDrop(const Options& o) {
+bool printSuspensionDrop(const Options& o, Emitted& emit) {
   std::fprintf(stderr, "berm_sim: suspension-drop: loaded truck, 0.2 m drop, 6 s recorded\n");
   BounceOptions bo;
   bo.config_file = o.config;
@@ -212,17 +192,23 @@ bool printSuspensionDrop(const Options& o) {
   const BounceResult r = runBounceTest(bo);
   const double ratio = r.f_measured_hz / r.f_heave_2dof_hz;
   const bool pass = passes(r);
-  out(
-      "{\"validation\": \"suspension-drop\", \"state\": \"%s\", \"drop_m\": %.2f, \"sprung_mass_t\": %.1f, "
-      "\"k_total_N_m\": %.4g, \"f_heave_1dof_hz\": %.4f, \"f_heave_2dof_hz\": %.4f, \"f_measured_hz\": %.4f, "
-      "\"ratio\": %.4f, \"damping_ratio_measured\": %.3f, \"max_drop_m\": %.3f, \"h_s\": %g, \"pass\": %s}\n",
-      r.state.c_str(), bo.drop_height, r.sprung_mass_kg / 1e3, r.k_total, r.f_heave_1dof_hz, r.f_heave_2dof_hz,
-      r.f_measured_hz, ratio, r.damping_ratio_measured, r.max_drop_m, o.hOr(1e-3), pass ? "true" : "false");
-  emit();
+  emit(Json{{"validation", "suspension-drop"},
+            {"state", r.state},
+            {"drop_m", fx(bo.drop_height, 2)},
+            {"sprung_mass_t", fx(r.sprung_mass_kg / 1e3, 1)},
+            {"k_total_N_m", sg(r.k_total, 4)},
+            {"f_heave_1dof_hz", fx(r.f_heave_1dof_hz, 4)},
+            {"f_heave_2dof_hz", fx(r.f_heave_2dof_hz, 4)},
+            {"f_measured_hz", fx(r.f_measured_hz, 4)},
+            {"ratio", fx(ratio, 4)},
+            {"damping_ratio_measured", fx(r.damping_ratio_measured, 3)},
+            {"max_drop_m", fx(r.max_drop_m, 3)},
+            {"h_s", sg(o.hOr(1e-3))},
+            {"pass", pass}});
   return pass;
 }
 
-bool printStraightLine(const Options& o) {
+bool printStraightLine(const Options& o, Emitted& emit) {
   std::fprintf(stderr, "berm_sim: straight-line: loaded truck, 60 km/h, 100 m\n");
   StraightLineOptions so;
   so.config_file = o.config;
@@ -230,19 +216,24 @@ bool printStraightLine(const Options& o) {
   so.threads = o.threads;
   const StraightLineResult r = runStraightLine(so);
   const bool pass = passes(r, so.distance_m);
-  out(
-      "{\"validation\": \"straight-line\", \"state\": \"%s\", \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
-      "\"distance_m\": %.2f, \"duration_s\": %.3f, \"max_heading_change_deg\": %.4f, \"max_lateral_drift_m\": %.4f, "
-      "\"joint_error_first_m\": %.3g, \"joint_error_last_m\": %.3g, \"joint_angle_first_rad\": %.3g, "
-      "\"joint_angle_last_rad\": %.3g, \"h_s\": %g, \"pass\": %s}\n",
-      r.state.c_str(), 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.distance_m, r.duration_s,
-      r.max_heading_change_deg, r.max_lateral_drift_m, r.joint_pos_first_m, r.joint_pos_last_m,
-      r.joint_ang_first_rad, r.joint_ang_last_rad, o.hOr(1e-3), pass ? "true" : "false");
-  emit();
+  emit(Json{{"validation", "straight-line"},
+            {"state", r.state},
+            {"initial_speed_kmh", fx(3.6 * r.initial_speed_m_s, 2)},
+            {"final_speed_kmh", fx(3.6 * r.final_speed_m_s, 2)},
+            {"distance_m", fx(r.distance_m, 2)},
+            {"duration_s", fx(r.duration_s, 3)},
+            {"max_heading_change_deg", fx(r.max_heading_change_deg, 4)},
+            {"max_lateral_drift_m", fx(r.max_lateral_drift_m, 4)},
+            {"joint_error_first_m", sg(r.joint_pos_first_m, 3)},
+            {"joint_error_last_m", sg(r.joint_pos_last_m, 3)},
+            {"joint_angle_first_rad", sg(r.joint_ang_first_rad, 3)},
+            {"joint_angle_last_rad", sg(r.joint_ang_last_rad, 3)},
+            {"h_s", sg(o.hOr(1e-3))},
+            {"pass", pass}});
   return pass;
 }
 
-bool printCoastDown(const Options& o) {
+bool printCoastDown(const Options& o, Emitted& emit) {
   std::fprintf(stderr, "berm_sim: coast-down: loaded truck, %.1f km/h, %.1f s\n", o.speed_kmh, o.duration_s);
   CoastDownOptions co;
   co.config_file = o.config;
@@ -252,21 +243,27 @@ bool printCoastDown(const Options& o) {
   co.duration_s = o.duration_s;
   const CoastDownResult r = runCoastDown(co);
   const bool pass = passes(r);
-  out(
-      "{\"validation\": \"coast-down\", \"state\": \"%s\", \"release_speed_kmh\": %.2f, \"initial_speed_kmh\": %.2f, \"final_speed_kmh\": %.2f, "
-      "\"duration_s\": %g, \"deceleration_m_s2\": %.5f, \"rolling_resistance_pct\": %.3f, \"r2\": %.5f, "
-      "\"distance_m\": %.1f, \"max_heading_change_deg\": %.3f, \"h_s\": %g, \"pass\": %s",
-      r.state.c_str(), 3.6 * r.release_speed_m_s, 3.6 * r.initial_speed_m_s, 3.6 * r.final_speed_m_s, r.duration_s, r.deceleration_m_s2,
-      r.rolling_resistance_pct, r.r2, r.distance_m, r.max_heading_change_deg, o.hOr(1e-3), pass ? "true" : "false");
+  Json j{{"validation", "coast-down"},
+         {"state", r.state},
+         {"release_speed_kmh", fx(3.6 * r.release_speed_m_s, 2)},
+         {"initial_speed_kmh", fx(3.6 * r.initial_speed_m_s, 2)},
+         {"final_speed_kmh", fx(3.6 * r.final_speed_m_s, 2)},
+         {"duration_s", sg(r.duration_s)},
+         {"deceleration_m_s2", fx(r.deceleration_m_s2, 5)},
+         {"rolling_resistance_pct", fx(r.rolling_resistance_pct, 3)},
+         {"r2", fx(r.r2, 5)},
+         {"distance_m", fx(r.distance_m, 1)},
+         {"max_heading_change_deg", fx(r.max_heading_change_deg, 3)},
+         {"h_s", sg(o.hOr(1e-3))},
+         {"pass", pass}};
   if (o.samples) {
-    out(", \"t_s\": [");
-    for (std::size_t i = 0; i < r.t.size(); ++i) out("%s%.2f", i ? ", " : "", r.t[i]);
-    out("], \"speed_m_s\": [");
-    for (std::size_t i = 0; i < r.v.size(); ++i) out("%s%.5f", i ? ", " : "", r.v[i]);
-    out("]");
+    Json t = Json::array(), v = Json::array();
+    for (const double x : r.t) t.push_back(fx(x, 2));
+    for (const double x : r.v) v.push_back(fx(x, 5));
+    j["t_s"] = std::move(t);
+    j["speed_m_s"] = std::move(v);
   }
-  out("}\n");
-  emit();
+  emit(std::move(j));
   return pass;
 }
 
@@ -281,7 +278,7 @@ MaterialsConfig materialsFor(const Options& o) {
                                                 : o.materials_file);
 }
 
-bool printBermRelax(const Options& o) {
+bool printBermRelax(const Options& o, Emitted& emit) {
   const double scale = o.psd_scale > 0.0 ? o.psd_scale : 1.0;
   BermSpec spec;
   // The back analysis' trapezium (its 29.7 deg batter is below the angle of
@@ -320,27 +317,41 @@ bool printBermRelax(const Options& o) {
     std::fprintf(stderr, "berm_sim: berm-relax: saved %s\n", o.save_file.c_str());
   }
   const bool pass = back_analysis || passes(b);
-  out(
-      "{\"validation\": \"berm-relax\", \"geometry\": \"%s\", \"height_m\": %g, \"top_width_m\": %g, "
-      "\"length_m\": %g, \"mould_batter_deg\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, "
-      "\"unplaced\": %zu, \"removed_above_crest\": %zu, \"packing_fraction\": %.4f, \"crest_height_m\": %.3f, "
-      "\"base_width_m\": %.3f, \"batter_deg_left\": %.2f, \"batter_deg_right\": %.2f, \"fill_s\": %.2f, "
-      "\"relax_s\": %.2f, \"relax_settled\": %s, \"relax_exclude_fraction\": %g, \"ke_threshold_j\": %.3g, \"relax_ke_threshold_j\": %.3g, \"final_ke_criterion_j\": %.3g, "
-      "\"final_ke_per_particle_j\": %.3g, \"ravelling\": %zu, \"final_max_speed_m_s\": %.3g, \"h_s\": %g, "
-      "\"threads\": %d, \"wall_s\": %.1f, \"target_deg\": [%g, %g], \"pass\": %s}\n",
-      spec.geometry.type.c_str(), spec.geometry.height, spec.geometry.top_width, spec.geometry.length,
-      spec.geometry.batter_deg, scale, (unsigned long long)spec.seed, b.particles, b.unplaced,
-      b.removed_above_crest, b.packing_fraction, b.crest_height_m, b.base_width_m, b.batter_deg_left,
-      b.batter_deg_right, b.fill_s, b.relax_s, b.relax_settled ? "true" : "false", spec.relax_exclude_fraction,
-      b.ke_threshold_j_per_particle, b.relax_ke_threshold_j,
-      b.final_ke_criterion_j, b.final_ke_per_particle_j, b.ravelling, b.final_max_speed_m_s, settings.h, o.threads,
-      b.wall_s, pass_bands::kBatterDeg.lo, pass_bands::kBatterDeg.hi,
-      back_analysis ? "null" : pass ? "true" : "false");
-  emit();
+  emit(Json{{"validation", "berm-relax"},
+            {"geometry", spec.geometry.type},
+            {"height_m", sg(spec.geometry.height)},
+            {"top_width_m", sg(spec.geometry.top_width)},
+            {"length_m", sg(spec.geometry.length)},
+            {"mould_batter_deg", sg(spec.geometry.batter_deg)},
+            {"psd_scale", sg(scale)},
+            {"seed", spec.seed},
+            {"particles", b.particles},
+            {"unplaced", b.unplaced},
+            {"removed_above_crest", b.removed_above_crest},
+            {"packing_fraction", fx(b.packing_fraction, 4)},
+            {"crest_height_m", fx(b.crest_height_m, 3)},
+            {"base_width_m", fx(b.base_width_m, 3)},
+            {"batter_deg_left", fx(b.batter_deg_left, 2)},
+            {"batter_deg_right", fx(b.batter_deg_right, 2)},
+            {"fill_s", fx(b.fill_s, 2)},
+            {"relax_s", fx(b.relax_s, 2)},
+            {"relax_settled", b.relax_settled},
+            {"relax_exclude_fraction", sg(spec.relax_exclude_fraction)},
+            {"ke_threshold_j", sg(b.ke_threshold_j_per_particle, 3)},
+            {"relax_ke_threshold_j", sg(b.relax_ke_threshold_j, 3)},
+            {"final_ke_criterion_j", sg(b.final_ke_criterion_j, 3)},
+            {"final_ke_per_particle_j", sg(b.final_ke_per_particle_j, 3)},
+            {"ravelling", b.ravelling},
+            {"final_max_speed_m_s", sg(b.final_max_speed_m_s, 3)},
+            {"h_s", sg(settings.h)},
+            {"threads", o.threads},
+            {"wall_s", fx(b.wall_s, 1)},
+            {"target_deg", Json::array({pass_bands::kBatterDeg.lo, pass_bands::kBatterDeg.hi})},
+            {"pass", back_analysis ? Json(nullptr) : Json(pass)}});
   return pass;
 }
 
-bool printBackAnalysis(const Options& o) {
+bool printBackAnalysis(const Options& o, Emitted& emit) {
   ScenarioSpec s;
   s.scenario = Scenario::BackAnalysis;
   s.berm = backAnalysisBerm();
@@ -379,24 +390,37 @@ bool printBackAnalysis(const Options& o) {
   SideFigures l, rt;
   sideFigures(r, l, rt);
   const bool pass = passes(l) && passes(rt);
-  out(
-      "{\"validation\": \"back-analysis\", \"climb_m_left\": %.3f, \"climb_m_right\": %.3f, \"disp_m_left\": %.3f, "
-      "\"disp_m_right\": %.3f, \"resolution\": \"%s\", \"psd_scale\": %g, \"particles\": %zu, \"length_m\": %g, "
-      "\"measured\": {\"climb_m_left\": 0.70, \"climb_m_right\": 0.57, \"disp_m_left\": 1.64, \"disp_m_right\": 2.03}, "
-      "\"study_model\": {\"climb_m\": 0.54, \"disp_m\": 1.6}, \"stopped\": %s, \"end_reason\": \"%s\", "
-      "\"first_contact_t_s\": %.3f, \"h_s\": %g, \"iterations\": %d, \"impact_joints\": \"%s\", \"seed\": %llu, "
-      "\"mean_sweeps\": %.2f, \"max_residual_during_impact\": %.3g, \"stop_time_s\": %.3f, "
-      "\"pass_band\": {\"climb_m\": [%g, %g], \"disp_m\": [%g, %g]}, \"pass\": %s, \"wall_s\": %.1f}\n",
-      l.climb_m, rt.climb_m, l.disp_m, rt.disp_m, r.resolution.c_str(), r.psd_scale, r.particles, r.length_m,
-      r.stopped ? "true" : "false", r.end_reason.c_str(), r.first_contact_t, s.h, s.iterations,
-      s.impact_holds_compliant ? "held" : "free", static_cast<unsigned long long>(s.seed), r.mean_sweeps,
-      r.max_residual_impact, r.stop_time_s, pass_bands::kClimbM.lo,
-      pass_bands::kClimbM.hi, pass_bands::kDispM.lo, pass_bands::kDispM.hi, pass ? "true" : "false", r.wall_s);
-  emit();
+  using pass_bands::kClimbM;
+  using pass_bands::kDispM;
+  emit(Json{{"validation", "back-analysis"},
+            {"climb_m_left", fx(l.climb_m, 3)},
+            {"climb_m_right", fx(rt.climb_m, 3)},
+            {"disp_m_left", fx(l.disp_m, 3)},
+            {"disp_m_right", fx(rt.disp_m, 3)},
+            {"resolution", r.resolution},
+            {"psd_scale", sg(r.psd_scale)},
+            {"particles", r.particles},
+            {"length_m", sg(r.length_m)},
+            {"measured", Json{{"climb_m_left", 0.70}, {"climb_m_right", 0.57}, {"disp_m_left", 1.64}, {"disp_m_right", 2.03}}},
+            {"study_model", Json{{"climb_m", 0.54}, {"disp_m", 1.6}}},
+            {"stopped", r.stopped},
+            {"end_reason", r.end_reason},
+            {"first_contact_t_s", fx(r.first_contact_t, 3)},
+            {"h_s", sg(s.h)},
+            {"iterations", s.iterations},
+            {"impact_joints", s.impact_holds_compliant ? "held" : "free"},
+            {"seed", s.seed},
+            {"mean_sweeps", fx(r.mean_sweeps, 2)},
+            {"max_residual_during_impact", sg(r.max_residual_impact, 3)},
+            {"stop_time_s", fx(r.stop_time_s, 3)},
+            {"pass_band", Json{{"climb_m", Json::array({kClimbM.lo, kClimbM.hi})},
+                               {"disp_m", Json::array({kDispM.lo, kDispM.hi})}}},
+            {"pass", pass},
+            {"wall_s", fx(r.wall_s, 1)}});
   return pass;
 }
 
-bool printTiltBox(const Options& o) {
+bool printTiltBox(const Options& o, Emitted& emit) {
   TiltBoxSpec spec;
   spec.psd_scale = o.psd_scale > 0.0 ? o.psd_scale : 0.1;
   spec.psd = psdFor(o, 0.1);
@@ -432,26 +456,43 @@ bool printTiltBox(const Options& o) {
   std::fprintf(stderr, "berm_sim: tilt-box: mu_s %g, mu_r %g, PSD x %g, %g deg/s, h = %g s, %d thread(s)\n",
                spec.mu_s, spec.mu_r, spec.psd_scale, spec.tilt_rate_deg_s, spec.h, o.threads);
   const TiltBoxResult r = runTiltBox(spec);
-  // null: the total slide never passed 10 mm; no slip, or no slip window
-  char slide_deg[32] = "null", creep_m[32] = "null";
-  if (r.slide_deg > 0.0) std::snprintf(slide_deg, sizeof slide_deg, "%.2f", r.slide_deg);
-  if (r.slid && spec.slip_window_s > 0.0) std::snprintf(creep_m, sizeof creep_m, "%.4f", r.creep_m);
   const std::optional<bool> band = passes(r, spec.mu_s, spec.mu_r);
-  out(
-      "{\"validation\": \"tilt-box\", \"tilt_deg\": %.2f, \"onset_deg\": %.2f, \"slid\": %s, \"mu_s\": %g, "
-      "\"mu_r\": %g, \"psd_scale\": %g, \"seed\": %llu, \"particles\": %zu, \"particles_upper\": %zu, "
-      "\"unplaced\": %zu, \"packing_fraction\": %.4f, \"rock_mass_kg\": %.1f, \"frame_mass_kg\": %.1f, "
-      "\"rig_inside_m\": %g, \"rig_height_m\": %g, \"psd\": %s, \"d_min_m\": %.4f, \"d_max_m\": %.4f, \"max_lift_m\": %.4f, \"tilt_rate_deg_s\": %g, \"start_deg\": %g, "
-      "\"slip_window_s\": %g, \"creep_m\": %s, \"slide_deg\": %s, "
-      "\"slide_threshold_m\": %g, \"iterations\": %d, \"mean_iterations\": %.1f, \"steps\": %llu, \"h_s\": %g, \"threads\": %d, "
-      "\"wall_s\": %.1f, \"target_deg\": [%g, %g], \"pass\": %s}\n",
-      r.tilt_deg, r.onset_deg, r.slid ? "true" : "false", spec.mu_s, spec.mu_r, spec.psd_scale,
-      (unsigned long long)spec.seed, r.particles, r.particles_upper, r.unplaced, r.packing_fraction,
-      r.rock_mass_kg, r.frame_mass_kg, spec.inside, spec.compartment_height, jsonString(spec.psd.name).c_str(), r.d_min_m, r.d_max_m, r.max_lift_m, spec.tilt_rate_deg_s, spec.start_deg,
-      spec.slip_window_s, creep_m, slide_deg,
-      spec.slide_threshold_m, spec.iterations, r.mean_iterations, (unsigned long long)r.steps, spec.h, o.threads, r.wall_s,
-      pass_bands::kTiltDeg.lo, pass_bands::kTiltDeg.hi, band ? (*band ? "true" : "false") : "null");
-  emit();
+  Json j{{"validation", "tilt-box"},
+         {"tilt_deg", fx(r.tilt_deg, 2)},
+         {"onset_deg", fx(r.onset_deg, 2)},
+         {"slid", r.slid},
+         {"mu_s", sg(spec.mu_s)},
+         {"mu_r", sg(spec.mu_r)},
+         {"psd_scale", sg(spec.psd_scale)},
+         {"seed", spec.seed},
+         {"particles", r.particles},
+         {"particles_upper", r.particles_upper},
+         {"unplaced", r.unplaced},
+         {"packing_fraction", fx(r.packing_fraction, 4)},
+         {"rock_mass_kg", fx(r.rock_mass_kg, 1)},
+         {"frame_mass_kg", fx(r.frame_mass_kg, 1)},
+         {"rig_inside_m", sg(spec.inside)},
+         {"rig_height_m", sg(spec.compartment_height)},
+         {"psd", spec.psd.name},
+         {"d_min_m", fx(r.d_min_m, 4)},
+         {"d_max_m", fx(r.d_max_m, 4)},
+         {"max_lift_m", fx(r.max_lift_m, 4)},
+         {"tilt_rate_deg_s", sg(spec.tilt_rate_deg_s)},
+         {"start_deg", sg(spec.start_deg)},
+         {"slip_window_s", sg(spec.slip_window_s)},
+         // null: no slip, or no slip window; the total slide never passed 10 mm
+         {"creep_m", r.slid && spec.slip_window_s > 0.0 ? fx(r.creep_m, 4) : Json(nullptr)},
+         {"slide_deg", r.slide_deg > 0.0 ? fx(r.slide_deg, 2) : Json(nullptr)},
+         {"slide_threshold_m", sg(spec.slide_threshold_m)},
+         {"iterations", spec.iterations},
+         {"mean_iterations", fx(r.mean_iterations, 1)},
+         {"steps", r.steps},
+         {"h_s", sg(spec.h)},
+         {"threads", o.threads},
+         {"wall_s", fx(r.wall_s, 1)},
+         {"target_deg", Json::array({pass_bands::kTiltDeg.lo, pass_bands::kTiltDeg.hi})},
+         {"pass", band ? Json(*band) : Json(nullptr)}};
+  emit(std::move(j));
   // Other friction pairs are a parameter study, not a check: only a rig that
   // never slid fails them.
   return band ? *band : r.slid;
@@ -474,15 +515,16 @@ int validateAll(Options o) {
   std::snprintf(threads, sizeof threads, " %d solver thread(s).", o.threads);
   settings += threads;
   const auto t0 = std::chrono::steady_clock::now();
+  Emitted emit;
   bool pass = true;
-  pass = printTruckStatic(o) && pass;
-  pass = printCoastDown(o) && pass;
-  pass = printSuspensionDrop(o) && pass;
-  pass = printStraightLine(o) && pass;
+  pass = printTruckStatic(o, emit) && pass;
+  pass = printCoastDown(o, emit) && pass;
+  pass = printSuspensionDrop(o, emit) && pass;
+  pass = printStraightLine(o, emit) && pass;
   {
     Options b = o;
     if (o.quick && !o.length_set) b.length_m = 3.0;
-    pass = printBermRelax(b) && pass;
+    pass = printBermRelax(b, emit) && pass;
   }
   {
     Options t = o;
@@ -493,7 +535,7 @@ int validateAll(Options o) {
       t.rig_height = 0.1;
       t.tilt_rate_deg_s = 4.0;
     }
-    pass = printTiltBox(t) && pass;
+    pass = printTiltBox(t, emit) && pass;
   }
   {
     Options b = o;
@@ -501,12 +543,12 @@ int validateAll(Options o) {
       b.length_m = 10.0;
       b.length_set = true;
     }
-    pass = printBackAnalysis(b) && pass;
+    pass = printBackAnalysis(b, emit) && pass;
   }
   char took[64];
   std::snprintf(took, sizeof took, " Took %.0f s of wall time.",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  const bool report_pass = writeValidationReport(o.report_dir, g_emitted, settings + took);
+  const bool report_pass = writeValidationReport(o.report_dir, emit.lines, settings + took);
   std::fprintf(stderr, "berm_sim: validate all: report %s/report.md\n", o.report_dir.c_str());
   return pass && report_pass ? 0 : 1;
 }
@@ -616,15 +658,16 @@ int validate(int argc, char** argv) {
   if (o.all) cli::requireWritableFolder("--report", o.report_dir, kUsage);
   if (o.all) return validateAll(o);
   if (o.names.empty()) o.names = {"truck-static", "coast-down", "suspension-drop", "straight-line"};
+  Emitted emit;
   bool pass = true;
   for (const std::string& n : o.names) {
-    if (n == "truck-static") pass = printTruckStatic(o) && pass;
-    if (n == "coast-down") pass = printCoastDown(o) && pass;
-    if (n == "suspension-drop") pass = printSuspensionDrop(o) && pass;
-    if (n == "straight-line") pass = printStraightLine(o) && pass;
-    if (n == "berm-relax") pass = printBermRelax(o) && pass;
-    if (n == "tilt-box") pass = printTiltBox(o) && pass;
-    if (n == "back-analysis") pass = printBackAnalysis(o) && pass;
+    if (n == "truck-static") pass = printTruckStatic(o, emit) && pass;
+    if (n == "coast-down") pass = printCoastDown(o, emit) && pass;
+    if (n == "suspension-drop") pass = printSuspensionDrop(o, emit) && pass;
+    if (n == "straight-line") pass = printStraightLine(o, emit) && pass;
+    if (n == "berm-relax") pass = printBermRelax(o, emit) && pass;
+    if (n == "tilt-box") pass = printTiltBox(o, emit) && pass;
+    if (n == "back-analysis") pass = printBackAnalysis(o, emit) && pass;
   }
   return pass ? 0 : 1;
 }

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "berm_sim/assets/asset_error.h"
-#include "berm_sim/assets/json_string.h"
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/robot_model.h"
 #include "berm_sim/render/run_frames.h"
@@ -283,9 +283,9 @@ int renderBagCommand(int argc, char** argv) {
   if (replay.frames() == 0)
     throw AssetError(o.bag_file, "/tf", "the bag holds no truck frames (was it recorded by berm_sim_node?)");
   const std::string video = assembleVideo(o.out, o.ro.fps);
-  std::printf("{\"bag\": %s, \"frames\": %d, \"fps\": %g, \"bag_seconds\": %.3f, \"out\": %s, \"video\": %s}\n",
-              jsonString(o.bag_file).c_str(), replay.frames(), o.ro.fps, replay.seconds(), jsonString(o.out).c_str(),
-              jsonString(video).c_str());
+  const Json j{{"bag", o.bag_file}, {"frames", replay.frames()}, {"fps", jsonSig(o.ro.fps)},
+               {"bag_seconds", jsonFixed(replay.seconds(), 3)}, {"out", o.out}, {"video", video}};
+  std::printf("%s\n", jsonLine(j).c_str());
   return 0;
 }
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "berm_sim/assets/output_files.h"
-#include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/study/package_files.h"
 #include "berm_sim/study/pass_bands.h"
 
@@ -43,12 +43,34 @@ struct Table {
   }
 };
 
-double d(const YamlNode& y, const char* key) { return y.has(key) ? y.getDouble(key) : NAN; }
+/// A number of a validation's JSON; NaN when missing or null.
+double d(const Json& y, const char* key) {
+  const auto it = y.find(key);
+  return it != y.end() && it->is_number() ? it->get<double>() : NAN;
+}
 
-void truckStatic(Table& t, const YamlNode& y) {
-  const YamlNode states = y.child("states");
-  for (const std::string& st : states.keys()) {
-    const YamlNode s = states.child(st);
+std::string str(const Json& y, const char* key) {
+  const auto it = y.find(key);
+  return it != y.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+bool flag(const Json& y, const char* key) {
+  const auto it = y.find(key);
+  return it != y.end() && it->is_boolean() && it->get<bool>();
+}
+
+/// y[key], or an empty object.
+const Json& child(const Json& y, const char* key) {
+  static const Json kEmpty = Json::object();
+  const auto it = y.find(key);
+  return it != y.end() && it->is_object() ? *it : kEmpty;
+}
+
+void truckStatic(Table& t, const Json& y) {
+  const Json& states = child(y, "states");
+  for (auto it = states.begin(); it != states.end(); ++it) {
+    const std::string& st = it.key();
+    const Json& s = it.value();
     const std::string v = "truck-static (" + st + ")";
     const double ef = d(s, "front_error_pct"), er = d(s, "rear_error_pct");
     const std::string tol = percent(pass_bands::kAxleLoadTolerance);
@@ -62,7 +84,7 @@ void truckStatic(Table& t, const YamlNode& y) {
   }
 }
 
-void coastDown(Table& t, const YamlNode& y) {
+void coastDown(Table& t, const Json& y) {
   const double rr = d(y, "rolling_resistance_pct"), r2 = d(y, "r2");
   t.row("coast-down", "rolling resistance [% of weight]", num(rr),
         band(pass_bands::kRollingResistancePct) + " (the study's model, ~0.5)", "band",
@@ -71,14 +93,14 @@ void coastDown(Table& t, const YamlNode& y) {
         r2 > pass_bands::kCoastDownMinR2);
 }
 
-void suspensionDrop(Table& t, const YamlNode& y) {
+void suspensionDrop(Table& t, const Json& y) {
   const double f = d(y, "f_measured_hz"), ref = d(y, "f_heave_2dof_hz");
   t.row("suspension-drop", "bounce frequency [Hz]", num(f), num(ref) + " (heave-pitch model)",
         percent(pass_bands::kBounceFrequencyTolerance), bounceFrequencyPasses(f / ref));
   t.row("suspension-drop", "damping ratio", num(d(y, "damping_ratio_measured")), "-", "-", -1);
 }
 
-void straightLine(Table& t, const YamlNode& y) {
+void straightLine(Table& t, const Json& y) {
   const double hd = d(y, "max_heading_change_deg");
   t.row("straight-line", "heading change over 100 m [deg]", num(hd), "0",
         num(pass_bands::kMaxHeadingChangeDeg) + " deg", headingPasses(hd));
@@ -86,14 +108,14 @@ void straightLine(Table& t, const YamlNode& y) {
   const double ja = std::max(d(y, "joint_angle_first_rad"), d(y, "joint_angle_last_rad"));
   // The verdict on growth is the validation's own (its "pass").
   t.row("straight-line", "joint position error [m]", num(je), "0",
-        num(pass_bands::kMaxJointErrorM) + " m, not growing", y.getBool("pass") || je < pass_bands::kMaxJointErrorM);
+        num(pass_bands::kMaxJointErrorM) + " m, not growing", flag(y, "pass") || je < pass_bands::kMaxJointErrorM);
   t.row("straight-line", "joint angle error [rad]", num(ja), "0",
         num(pass_bands::kMaxJointErrorRad) + " rad, not growing",
-        y.getBool("pass") || ja < pass_bands::kMaxJointErrorRad);
+        flag(y, "pass") || ja < pass_bands::kMaxJointErrorRad);
 }
 
-void bermRelax(Table& t, const YamlNode& y) {
-  const std::string v = "berm-relax (" + y.getString("geometry") + " H " + num(d(y, "height_m")) + " m, " +
+void bermRelax(Table& t, const Json& y) {
+  const std::string v = "berm-relax (" + str(y, "geometry") + " H " + num(d(y, "height_m")) + " m, " +
                         num(d(y, "length_m")) + " m, PSD x " + num(d(y, "psd_scale")) + ", " +
                         num(d(y, "particles"), 7) + " particles)";
   for (const char* side : {"left", "right"}) {
@@ -104,7 +126,7 @@ void bermRelax(Table& t, const YamlNode& y) {
   t.row(v, "packing fraction", num(d(y, "packing_fraction")), "~0.6 (model.md section 5)", "-", -1);
 }
 
-void tiltBox(Table& t, const YamlNode& y) {
+void tiltBox(Table& t, const Json& y) {
   const std::string v = "tilt-box (mu_s " + num(d(y, "mu_s")) + ", mu_r " + num(d(y, "mu_r")) + ", rig " +
                         num(d(y, "rig_inside_m")) + " m, " + num(d(y, "particles"), 7) + " particles)";
   const double a = d(y, "tilt_deg");
@@ -115,11 +137,11 @@ void tiltBox(Table& t, const YamlNode& y) {
         calibrated ? pass_bands::kTiltDeg.contains(a) : -1);
 }
 
-void backAnalysis(Table& t, const YamlNode& y) {
-  const std::string v = "back-analysis (" + y.getString("resolution") + ", " + num(d(y, "particles"), 7) +
+void backAnalysis(Table& t, const Json& y) {
+  const std::string v = "back-analysis (" + str(y, "resolution") + ", " + num(d(y, "particles"), 7) +
                         " particles, " + num(d(y, "length_m")) + " m)";
-  const YamlNode m = y.child("measured");
-  const YamlNode sm = y.child("study_model");
+  const Json& m = child(y, "measured");
+  const Json& sm = child(y, "study_model");
   struct F {
     const char* key;
     const char* name;
@@ -141,26 +163,23 @@ void backAnalysis(Table& t, const YamlNode& y) {
   }
 }
 
-void writeCoastDownCsv(const std::string& dir, const YamlNode& y) {
-  if (!y.has("t_s") || !y.has("speed_m_s")) return;
-  const std::vector<double> t = y.child("t_s").asDoubles(), v = y.child("speed_m_s").asDoubles();
+void writeCoastDownCsv(const std::string& dir, const Json& y) {
+  if (!y.contains("t_s") || !y.contains("speed_m_s")) return;
+  const Json& t = y["t_s"];
+  const Json& v = y["speed_m_s"];
   std::ostringstream o;
   o << "t_s,speed_m_s\n";
-  for (std::size_t i = 0; i < t.size() && i < v.size(); ++i) o << t[i] << "," << v[i] << "\n";
+  for (std::size_t i = 0; i < t.size() && i < v.size(); ++i) o << t[i].get<double>() << "," << v[i].get<double>() << "\n";
   writeFileAtomically(dir + "/coast_down.csv", o.str());
 }
 
 }  // namespace
 
-bool writeValidationReport(const std::string& dir, const std::vector<std::string>& json_lines,
-                           const std::string& settings) {
+bool writeValidationReport(const std::string& dir, const std::vector<Json>& results, const std::string& settings) {
   makeDirectories(dir);
   Table t;
-  std::vector<std::string> raw;
-  for (const std::string& line : json_lines) {
-    const YamlNode y = YamlNode::parse(line, "validation output");
-    const std::string name = y.getString("validation");
-    raw.push_back(line);
+  for (const Json& y : results) {
+    const std::string name = str(y, "validation");
     if (name == "truck-static") truckStatic(t, y);
     else if (name == "coast-down") {
       coastDown(t, y);
@@ -196,7 +215,7 @@ bool writeValidationReport(const std::string& dir, const std::vector<std::string
      << t.md.str() << "\n";
   if (!charts.empty()) md << "## Charts\n\n" << charts;
   md << "## Raw results\n\nOne JSON object per validation, as `berm_sim validate` prints them.\n\n```json\n";
-  for (const std::string& r : raw) md << r << "\n";
+  for (const Json& r : results) md << jsonLine(r) << "\n";
   md << "```\n";
   writeFileAtomically(dir + "/report.md", md.str());
   return t.failed == 0;

@@ -39,18 +39,13 @@ std::string profileTable(const ScenarioResult& r) {
   return o.str();
 }
 
-std::string profileJson(const ScenarioResult& r) {
-  std::ostringstream o;
-  char buf[96];
-  o << "{";
-  for (const ProfileRow& row : profileRows(r)) {
-    std::snprintf(buf, sizeof buf, "\"%s_s\": %.4g, ", row.name, row.wall_s);
-    o << buf;
-  }
-  std::snprintf(buf, sizeof buf, "\"stepped_s\": %.4g, \"setup_s\": %.4g, \"simulated_s\": %.4g}", steppedSeconds(r),
-                r.wall_setup_s, r.stop_time_s);
-  o << buf;
-  return o.str();
+Json profileJson(const ScenarioResult& r) {
+  Json j = Json::object();
+  for (const ProfileRow& row : profileRows(r)) j[std::string(row.name) + "_s"] = jsonSig(row.wall_s, 4);
+  j["stepped_s"] = jsonSig(steppedSeconds(r), 4);
+  j["setup_s"] = jsonSig(r.wall_setup_s, 4);
+  j["simulated_s"] = jsonSig(r.stop_time_s, 4);
+  return j;
 }
 
 }  // namespace berm_sim

@@ -13,7 +13,7 @@
 
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/berm_file.h"
-#include "berm_sim/assets/json_string.h"
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/assets/materials_config.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/psd.h"
@@ -101,8 +101,6 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
-
-std::string str(const std::string& s) { return jsonString(s); }
 
 double yawOf(const Quat& q) {
   const Vec3 x = q * Vec3::UnitX();
@@ -540,36 +538,70 @@ ScenarioResult runScenario(const ScenarioSpec& spec) {
   return run.finish();
 }
 
-std::string scenarioJson(const ScenarioResult& r) {
-  std::ostringstream o;
-  const CriteriaResult& c = r.criteria;
-  o << "{\"scenario\": " << str(scenarioName(r.scenario)) << ", \"berm\": " << str(r.berm) << ", \"height_m\": " << num(r.height_m)
-    << ", \"top_width_m\": " << num(r.top_width_m) << ", \"length_m\": " << num(r.length_m)
-    << ", \"base_width_m\": " << num(r.base_width_m) << ", \"speed_kmh\": " << num(r.speed_kmh)
-    << ", \"angle_deg\": " << num(r.angle_deg) << ", \"skid_ratio\": " << num(r.skid_ratio)
-    << ", \"resolution\": " << str(r.resolution) << ", \"psd_scale\": " << num(r.psd_scale)
-    << ", \"h_s\": " << num(r.h_s) << ", \"iterations\": " << r.iterations
-    << ", \"impact_joints\": " << str(r.impact_joints)
-    << ", \"particles\": " << r.particles << ", \"stopped\": " << (r.stopped ? "true" : "false")
-    << ", \"end_reason\": " << str(r.end_reason) << ", \"passed_c1\": " << (c.passed_c1 ? "true" : "false")
-    << ", \"passed_c2\": " << (r.lines.c2_applies ? (c.passed_c2 ? "true" : "false") : "null")
-    << ", \"c1_x_m\": " << num(r.lines.c1_x) << ", \"c2_x_m\": " << num(r.lines.c2_x)
-    << ", \"max_wheel_x_m\": " << num(c.max_wheel_x_m) << ", \"max_wheel_pos_m\": " << num(c.max_wheel_pos_m)
-    << ", \"max_climb_m\": " << num(c.max_climb_m) << ", \"first_contact_t_s\": " << num(r.first_contact_t)
-    << ", \"stop_time_s\": " << num(r.stop_time_s) << ", \"stopping_distance_m\": " << num(r.stopping_distance_m)
-    << ", \"final_pose\": {\"x_m\": " << num(r.final_pose.pos.x()) << ", \"y_m\": " << num(r.final_pose.pos.y())
-    << ", \"z_m\": " << num(r.final_pose.pos.z()) << ", \"yaw_deg\": " << num(yawOf(r.final_pose.rot) / kDeg)
-    << "}, \"max_penetration_m\": " << num(r.max_penetration_m) << ", \"steps\": " << r.steps << ", \"wheels\": [";
-  for (std::size_t k = 0; k < c.wheels.size(); ++k) {
-    const WheelFigures& w = c.wheels[k];
-    o << (k ? ", " : "") << "{\"name\": " << str(w.name) << ", \"touched\": " << (w.touched ? "true" : "false")
-      << ", \"first_contact_t_s\": " << num(w.touched ? w.first_contact_t : NAN) << ", \"max_x_m\": " << num(w.max_x_m)
-      << ", \"disp_m\": " << num(w.disp_m) << ", \"climb_m\": " << num(w.climb_m) << "}";
+namespace {
+
+/// A result.json number: 6 significant digits (null when not finite).
+Json sig(double v) { return jsonSig(v, 6); }
+
+Json wheelsJson(const CriteriaResult& c) {
+  Json wheels = Json::array();
+  for (const WheelFigures& w : c.wheels) {
+    Json j;
+    j["name"] = w.name;
+    j["touched"] = w.touched;
+    j["first_contact_t_s"] = sig(w.touched ? w.first_contact_t : NAN);
+    j["max_x_m"] = sig(w.max_x_m);
+    j["disp_m"] = sig(w.disp_m);
+    j["climb_m"] = sig(w.climb_m);
+    wheels.push_back(std::move(j));
   }
-  o << "], \"mean_sweeps\": " << num(r.mean_sweeps)
-    << ", \"max_residual_during_impact\": " << num(r.max_residual_impact) << ", \"profile\": " << profileJson(r)
-    << ", \"wall_s\": " << num(r.wall_s) << "}";
-  return o.str();
+  return wheels;
+}
+
+}  // namespace
+
+std::string scenarioJson(const ScenarioResult& r) {
+  const CriteriaResult& c = r.criteria;
+  Json j;
+  j["scenario"] = scenarioName(r.scenario);
+  j["berm"] = r.berm;
+  j["height_m"] = sig(r.height_m);
+  j["top_width_m"] = sig(r.top_width_m);
+  j["length_m"] = sig(r.length_m);
+  j["base_width_m"] = sig(r.base_width_m);
+  j["speed_kmh"] = sig(r.speed_kmh);
+  j["angle_deg"] = sig(r.angle_deg);
+  j["skid_ratio"] = sig(r.skid_ratio);
+  j["resolution"] = r.resolution;
+  j["psd_scale"] = sig(r.psd_scale);
+  j["h_s"] = sig(r.h_s);
+  j["iterations"] = r.iterations;
+  j["impact_joints"] = r.impact_joints;
+  j["particles"] = r.particles;
+  j["stopped"] = r.stopped;
+  j["end_reason"] = r.end_reason;
+  j["passed_c1"] = c.passed_c1;
+  j["passed_c2"] = r.lines.c2_applies ? Json(c.passed_c2) : Json(nullptr);
+  j["c1_x_m"] = sig(r.lines.c1_x);
+  j["c2_x_m"] = sig(r.lines.c2_x);
+  j["max_wheel_x_m"] = sig(c.max_wheel_x_m);
+  j["max_wheel_pos_m"] = sig(c.max_wheel_pos_m);
+  j["max_climb_m"] = sig(c.max_climb_m);
+  j["first_contact_t_s"] = sig(r.first_contact_t);
+  j["stop_time_s"] = sig(r.stop_time_s);
+  j["stopping_distance_m"] = sig(r.stopping_distance_m);
+  j["final_pose"] = Json{{"x_m", sig(r.final_pose.pos.x())},
+                         {"y_m", sig(r.final_pose.pos.y())},
+                         {"z_m", sig(r.final_pose.pos.z())},
+                         {"yaw_deg", sig(yawOf(r.final_pose.rot) / kDeg)}};
+  j["max_penetration_m"] = sig(r.max_penetration_m);
+  j["steps"] = r.steps;
+  j["wheels"] = wheelsJson(c);
+  j["mean_sweeps"] = sig(r.mean_sweeps);
+  j["max_residual_during_impact"] = sig(r.max_residual_impact);
+  j["profile"] = profileJson(r);
+  j["wall_s"] = sig(r.wall_s);
+  return jsonLine(j);
 }
 
 void writeScenarioCsv(const std::string& file, const ScenarioResult& r) {

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "berm_sim/assets/asset_error.h"
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/yaml_util.h"
 #include "berm_sim/study/fill_progress.h"
@@ -99,12 +100,13 @@ std::vector<std::uint64_t> sortedUnion(std::vector<std::uint64_t> a, const std::
 /// sweep.json: the settings all runs in a sweep folder share, the seeds
 /// swept into it and the seed its file names leave out.
 std::string sweepJson(const SweepSpec& s) {
-  std::ostringstream o;
-  o << "{\"resolution\": \"" << s.resolution << "\", \"seeds\": [";
-  for (std::size_t i = 0; i < s.seeds.size(); ++i) o << (i ? ", " : "") << s.seeds[i];
-  o << "], \"unnamed_seed\": " << s.unnamed_seed << ", \"max_time_s\": " << fmt(s.max_time_s)
-    << ", \"length_m\": " << fmt(std::max(0.0, s.length_m)) << "}\n";
-  return o.str();
+  // The numbers as %g prints them: claimFolder compares them as written.
+  const Json j{{"resolution", s.resolution},
+               {"seeds", s.seeds},
+               {"unnamed_seed", s.unnamed_seed},
+               {"max_time_s", jsonSig(s.max_time_s)},
+               {"length_m", jsonSig(std::max(0.0, s.length_m))}};
+  return jsonLine(j) + "\n";
 }
 
 /// A seed in sweep.json.

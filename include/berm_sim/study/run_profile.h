@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/study/scenario.h"
 
 namespace berm_sim {
@@ -26,6 +27,6 @@ std::string profileTable(const ScenarioResult& r);
 
 /// The same as a JSON object {"<stage>_s": ..., "stepped_s", "setup_s",
 /// "simulated_s"} (keys: the stage names with "_s").
-std::string profileJson(const ScenarioResult& r);
+Json profileJson(const ScenarioResult& r);
 
 }  // namespace berm_sim
