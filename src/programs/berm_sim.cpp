@@ -112,6 +112,8 @@ const char* kUsage =
     "  --rig-height M tilt-box: height of each compartment (default 0.2)\n"
     "  --report DIR   all: the report folder (default validation)\n"
     "  --quick        all: the reduced suite\n"
+    "  --file FILE    a YAML map of these options (threads: 2, quick: yes, ...; the\n"
+    "                 command line overrides it; the validations are named on it)\n"
     "  (--h defaults: 0.001 s for the truck, 0.005 s berm-relax, 0.002 s tilt-box)\n"
     "  -h, --help     this text\n";
 
@@ -553,103 +555,112 @@ int validateAll(Options o) {
   return pass && report_pass ? 0 : 1;
 }
 
+/// Sets one validate option from its name (without dashes; '_' or '-') and
+/// text, from --file or the command line.
+void setValidateOption(Options& o, const std::string& name, const std::string& v) {
+  const std::string n = cli::optionName(name);
+  const std::string a = "--" + n;
+  auto number = [&]() { return parseNumber(a, v.c_str()); };
+  if (n == "config") {
+    o.config = v;
+  } else if (n == "threads") {
+    const double t = number();
+    if (t < 1 || t > 256 || t != std::floor(t)) usageError("--threads must be an integer in 1-256");
+    o.threads = static_cast<int>(t);
+  } else if (n == "h") {
+    o.h = number();
+    if (!(o.h > 0 && o.h <= 0.01)) usageError("--h must be in (0, 0.01] s");
+  } else if (n == "speed") {
+    o.speed_kmh = number();
+    if (!(o.speed_kmh > 0 && o.speed_kmh <= 100)) usageError("--speed must be in (0, 100] km/h");
+  } else if (n == "duration") {
+    o.duration_s = number();
+    if (!(o.duration_s >= 1 && o.duration_s <= 600)) usageError("--duration must be in [1, 600] s");
+  } else if (n == "samples") {
+    o.samples = cli::parseBool(name, v, kUsage);
+  } else if (n == "seed") {
+    o.seed = cli::parseSeed(a, v, kUsage);
+  } else if (n == "psd") {
+    o.psd_file = v;
+  } else if (n == "psd-scale") {
+    o.psd_scale = number();
+    if (!(o.psd_scale > 0 && o.psd_scale <= 4)) usageError("--psd-scale must be in (0, 4]");
+  } else if (n == "materials") {
+    o.materials_file = v;
+  } else if (n == "geometry") {
+    o.geometry = v;
+    if (o.geometry != "Tri" && o.geometry != "Tra1" && o.geometry != "Tra2" && o.geometry != "BackAnalysis")
+      usageError("--geometry must be Tri, Tra1, Tra2 or BackAnalysis");
+  } else if (n == "height") {
+    o.height_m = number();
+    if (!(o.height_m > 0 && o.height_m <= 10)) usageError("--height must be in (0, 10] m");
+  } else if (n == "length") {
+    o.length_m = number();
+    o.length_set = true;
+    if (!(o.length_m > 0 && o.length_m <= 200)) usageError("--length must be in (0, 200] m");
+  } else if (n == "save") {
+    o.save_file = v;
+  } else if (n == "berm-file") {
+    o.berm_file = v;
+  } else if (n == "impact-joints") {
+    if (v != "free" && v != "held") usageError("--impact-joints must be free or held, got '" + v + "'");
+    o.impact_held = v == "held";
+  } else if (n == "mu-s") {
+    o.mu_s = number();
+    if (!(o.mu_s >= 0 && o.mu_s <= 2)) usageError("--mu-s must be in [0, 2]");
+  } else if (n == "mu-r") {
+    o.mu_r = number();
+    if (!(o.mu_r >= 0 && o.mu_r <= 1)) usageError("--mu-r must be in [0, 1]");
+  } else if (n == "tilt-rate") {
+    o.tilt_rate_deg_s = number();
+    if (!(o.tilt_rate_deg_s > 0 && o.tilt_rate_deg_s <= 30)) usageError("--tilt-rate must be in (0, 30] deg/s");
+  } else if (n == "iterations") {
+    const double x = number();
+    if (x < 1 || x > 10000 || x != std::floor(x)) usageError("--iterations must be an integer in [1, 10000]");
+    o.iterations = static_cast<int>(x);
+  } else if (n == "rig-inside") {
+    o.rig_inside = number();
+    if (!(o.rig_inside >= 0.1 && o.rig_inside <= 5)) usageError("--rig-inside must be in [0.1, 5] m");
+  } else if (n == "rig-height") {
+    o.rig_height = number();
+    if (!(o.rig_height >= 0.02 && o.rig_height <= 2)) usageError("--rig-height must be in [0.02, 2] m");
+  } else if (n == "report") {
+    o.report_dir = v;
+  } else if (n == "quick") {
+    o.quick = cli::parseBool(name, v, kUsage);
+  } else if (n == "slip-window") {
+    o.slip_window_s = number();
+    if (!(o.slip_window_s >= 0 && o.slip_window_s <= 10)) usageError("--slip-window must be in [0, 10] s");
+  } else if (n == "start-deg") {
+    o.start_deg = number();
+    if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");
+  } else {
+    usageError("unknown option '--" + name + "'");
+  }
+}
+
+/// A validation named on the command line.
+void addValidation(Options& o, const std::string& a) {
+  if (!a.empty() && a[0] == '-') {
+    usageError("unknown option '" + a + "'");
+  } else if (a == "all") {
+    o.all = true;
+  } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line" ||
+             a == "berm-relax" || a == "tilt-box" || a == "back-analysis") {
+    o.names.push_back(a);
+  } else {
+    usageError("unknown validation '" + a +
+               "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis, all)");
+  }
+}
+
 int validate(int argc, char** argv) {
   Options o;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) usageError(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--config") {
-      o.config = value();
-    } else if (a == "--threads") {
-      const double t = parseNumber(a, value());
-      if (t < 1 || t > 256 || t != std::floor(t)) usageError("--threads must be an integer in 1-256");
-      o.threads = static_cast<int>(t);
-    } else if (a == "--h") {
-      o.h = parseNumber(a, value());
-      if (!(o.h > 0 && o.h <= 0.01)) usageError("--h must be in (0, 0.01] s");
-    } else if (a == "--speed") {
-      o.speed_kmh = parseNumber(a, value());
-      if (!(o.speed_kmh > 0 && o.speed_kmh <= 100)) usageError("--speed must be in (0, 100] km/h");
-    } else if (a == "--duration") {
-      o.duration_s = parseNumber(a, value());
-      if (!(o.duration_s >= 1 && o.duration_s <= 600)) usageError("--duration must be in [1, 600] s");
-    } else if (a == "--samples") {
-      o.samples = true;
-    } else if (a == "--seed") {
-      o.seed = cli::parseSeed(a, value(), kUsage);
-    } else if (a == "--psd") {
-      o.psd_file = value();
-    } else if (a == "--psd-scale") {
-      o.psd_scale = parseNumber(a, value());
-      if (!(o.psd_scale > 0 && o.psd_scale <= 4)) usageError("--psd-scale must be in (0, 4]");
-    } else if (a == "--materials") {
-      o.materials_file = value();
-    } else if (a == "--geometry") {
-      o.geometry = value();
-      if (o.geometry != "Tri" && o.geometry != "Tra1" && o.geometry != "Tra2" && o.geometry != "BackAnalysis")
-        usageError("--geometry must be Tri, Tra1, Tra2 or BackAnalysis");
-    } else if (a == "--height") {
-      o.height_m = parseNumber(a, value());
-      if (!(o.height_m > 0 && o.height_m <= 10)) usageError("--height must be in (0, 10] m");
-    } else if (a == "--length") {
-      o.length_m = parseNumber(a, value());
-      o.length_set = true;
-      if (!(o.length_m > 0 && o.length_m <= 200)) usageError("--length must be in (0, 200] m");
-    } else if (a == "--save") {
-      o.save_file = value();
-    } else if (a == "--berm-file") {
-      o.berm_file = value();
-    } else if (a == "--impact-joints") {
-      const std::string v = value();
-      if (v != "free" && v != "held") usageError("--impact-joints must be free or held, got '" + v + "'");
-      o.impact_held = v == "held";
-    } else if (a == "--mu-s") {
-      o.mu_s = parseNumber(a, value());
-      if (!(o.mu_s >= 0 && o.mu_s <= 2)) usageError("--mu-s must be in [0, 2]");
-    } else if (a == "--mu-r") {
-      o.mu_r = parseNumber(a, value());
-      if (!(o.mu_r >= 0 && o.mu_r <= 1)) usageError("--mu-r must be in [0, 1]");
-    } else if (a == "--tilt-rate") {
-      o.tilt_rate_deg_s = parseNumber(a, value());
-      if (!(o.tilt_rate_deg_s > 0 && o.tilt_rate_deg_s <= 30)) usageError("--tilt-rate must be in (0, 30] deg/s");
-    } else if (a == "--iterations") {
-      const double v = parseNumber(a, value());
-      if (v < 1 || v > 10000 || v != std::floor(v)) usageError("--iterations must be an integer in [1, 10000]");
-      o.iterations = static_cast<int>(v);
-    } else if (a == "--rig-inside") {
-      o.rig_inside = parseNumber(a, value());
-      if (!(o.rig_inside >= 0.1 && o.rig_inside <= 5)) usageError("--rig-inside must be in [0.1, 5] m");
-    } else if (a == "--rig-height") {
-      o.rig_height = parseNumber(a, value());
-      if (!(o.rig_height >= 0.02 && o.rig_height <= 2)) usageError("--rig-height must be in [0.02, 2] m");
-    } else if (a == "--report") {
-      o.report_dir = value();
-    } else if (a == "--quick") {
-      o.quick = true;
-    } else if (a == "--slip-window") {
-      o.slip_window_s = parseNumber(a, value());
-      if (!(o.slip_window_s >= 0 && o.slip_window_s <= 10)) usageError("--slip-window must be in [0, 10] s");
-    } else if (a == "--start-deg") {
-      o.start_deg = parseNumber(a, value());
-      if (!(o.start_deg >= 0 && o.start_deg < 70)) usageError("--start-deg must be in [0, 70) deg");
-    } else if (!a.empty() && a[0] == '-') {
-      usageError("unknown option '" + a + "'");
-    } else if (a == "all") {
-      o.all = true;
-    } else if (a == "truck-static" || a == "coast-down" || a == "suspension-drop" || a == "straight-line" ||
-               a == "berm-relax" || a == "tilt-box" || a == "back-analysis") {
-      o.names.push_back(a);
-    } else {
-      usageError("unknown validation '" + a +
-                 "' (truck-static, coast-down, suspension-drop, straight-line, berm-relax, tilt-box, back-analysis, all)");
-    }
-  }
+  if (!cli::parseOptions(
+          argc, argv, kUsage, {"samples", "quick"},
+          [&](const std::string& n, const std::string& v) { setValidateOption(o, n, v); },
+          [&](const std::string& a) { addValidation(o, a); }))
+    return 0;
   // Checked before any validation runs, so a long `all` does not stop late.
   if (o.slip_window_s > 0.0 && o.slip_window_s < o.hOr(2e-3))
     usageError("--slip-window must be 0 or at least the tilt box's time step (--h, default 0.002 s)");

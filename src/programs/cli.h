@@ -93,13 +93,18 @@ inline void requireWritableFile(const std::string& opt, const std::string& file,
   }
 }
 
-/// Parses `berm_sim <command> [--file F] [--name value | --flag]...`: first
-/// the YAML map of --file (a list value joined with commas), then the
-/// command line, which overrides it. `set(name, value)` takes each option
-/// (a flag named in `flags` gets "true"). Returns false when -h/--help
-/// printed the usage (the caller returns 0).
-template <class Set>
-bool parseOptions(int argc, char** argv, const char* usage, std::initializer_list<const char*> flags, Set set) {
+/// The one option parser of the berm_sim commands: parses `berm_sim
+/// <command> [ARG...] [--file F] [--name value | --flag]...`, first the YAML
+/// map of --file (a list value joined with commas), then the command line,
+/// which overrides it. `set(name, value)` takes each option (a flag named in
+/// `flags` gets "true"; from --file any value, for the caller's parseBool);
+/// `positional(arg)` each argument that does not start with "--", in order.
+/// "--name" without its value and a stray argument (the overload without
+/// `positional`) are usage errors. Returns false when -h/--help printed the
+/// usage (the caller returns 0).
+template <class Set, class Positional>
+bool parseOptions(int argc, char** argv, const char* usage, std::initializer_list<const char*> flags, Set set,
+                  Positional positional) {
   auto isFlag = [&](const std::string& n) {
     for (const char* f : flags)
       if (n == f) return true;
@@ -127,7 +132,10 @@ bool parseOptions(int argc, char** argv, const char* usage, std::initializer_lis
   }
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a.rfind("--", 0) != 0) usageError("unexpected argument '" + a + "'", usage);
+    if (a.rfind("--", 0) != 0) {
+      positional(a);
+      continue;
+    }
     const std::string name = a.substr(2);
     if (isFlag(name)) {
       set(name, "true");
@@ -138,6 +146,20 @@ bool parseOptions(int argc, char** argv, const char* usage, std::initializer_lis
     if (name != "file") set(name, v);
   }
   return true;
+}
+
+/// parseOptions for a command without positional arguments.
+template <class Set>
+bool parseOptions(int argc, char** argv, const char* usage, std::initializer_list<const char*> flags, Set set) {
+  return parseOptions(argc, argv, usage, flags, set,
+                      [&](const std::string& a) { usageError("unexpected argument '" + a + "'", usage); });
+}
+
+/// An option's name as --file and the command line spell it, with '-' for '_'.
+inline std::string optionName(std::string name) {
+  for (char& c : name)
+    if (c == '_') c = '-';
+  return name;
 }
 
 }  // namespace berm_sim::cli

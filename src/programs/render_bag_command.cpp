@@ -42,6 +42,7 @@ const char* kUsage =
     "  --size WxH         frame size (default 1280x720)\n"
     "  --colour-by C      speed (0-3 m/s) or radius\n"
     "  --node NAME        the recording node's name (default /berm_sim_node)\n"
+    "  --file FILE        a YAML map of these options (the command line overrides it)\n"
     "  -h, --help         this text\n"
     "Exit status: 0 done, 2 bad usage, 3 a bag that cannot be read.\n";
 
@@ -86,31 +87,29 @@ struct BagOptions {
   RunRenderOptions ro;
 };
 
-/// The command line; false for --help (printed). Bad usage exits with 2.
+/// Sets one option from its name (without dashes) and text.
+void setBagOption(BagOptions& o, const std::string& name, const std::string& v) {
+  const std::string n = cli::optionName(name);
+  const std::string a = "--" + n;
+  if (n == "out") o.out = v;
+  else if (n == "camera") o.ro.camera = v;
+  else if (n == "fps") o.ro.fps = cli::parseNumber(a, v, kUsage);
+  else if (n == "colour-by" || n == "color-by") o.ro.colour_by = v;
+  else if (n == "node") o.node = v;
+  else if (n == "size") {
+    if (std::sscanf(v.c_str(), "%dx%d", &o.ro.width, &o.ro.height) != 2) usageError("--size must be WIDTHxHEIGHT");
+  } else usageError("unknown option '" + a + "'");
+}
+
+/// The command line (cli::parseOptions: BAG, then options or --file); false
+/// for --help (printed). Bad usage exits with 2.
 bool parseBagOptions(int argc, char** argv, BagOptions& o) {
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return false;
-    }
-    if (a.rfind("--", 0) != 0) {
-      if (!o.bag_file.empty()) usageError("unexpected argument '" + a + "'");
-      o.bag_file = a;
-      continue;
-    }
-    if (i + 1 >= argc) usageError(a + " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--out") o.out = v;
-    else if (a == "--camera") o.ro.camera = v;
-    else if (a == "--fps") o.ro.fps = cli::parseNumber(a, v, kUsage);
-    else if (a == "--colour-by" || a == "--color-by") o.ro.colour_by = v;
-    else if (a == "--node") o.node = v;
-    else if (a == "--size") {
-      if (std::sscanf(v.c_str(), "%dx%d", &o.ro.width, &o.ro.height) != 2) usageError("--size must be WIDTHxHEIGHT");
-    } else usageError("unknown option '" + a + "'");
-  }
-  return true;
+  return cli::parseOptions(
+      argc, argv, kUsage, {}, [&](const std::string& n, const std::string& v) { setBagOption(o, n, v); },
+      [&](const std::string& a) {
+        if (!o.bag_file.empty()) usageError("unexpected argument '" + a + "'");
+        o.bag_file = a;
+      });
 }
 
 /// What must hold before the bag is opened: a bag, a writable --out and

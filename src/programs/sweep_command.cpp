@@ -533,12 +533,14 @@ int sweepTaskCommand(int argc, char** argv) {
       "into the sweep folder. The batch scripts run it; run it by hand to redo one task.\n"
       "Exit status: 0 it gave a result, 1 it failed (error.txt), 2 bad usage, 3 a\n"
       "rejected task list.\n";
-  if (argc >= 3 && (std::string(argv[2]) == "-h" || std::string(argv[2]) == "--help")) {
-    std::fputs(usage, stdout);
+  std::vector<std::string> args;  // TASK_LIST [INDEX]
+  if (!cli::parseOptions(
+          argc, argv, usage, {},
+          [&](const std::string& n, const std::string&) { cli::usageError("unknown option '--" + n + "'", usage); },
+          [&](const std::string& a) { args.push_back(a); }))
     return 0;
-  }
-  if (argc < 3 || argc > 4) cli::usageError("sweep-task needs a task list and an index", usage);
-  std::string index = argc == 4 ? argv[3] : "";
+  if (args.empty() || args.size() > 2) cli::usageError("sweep-task needs a task list and an index", usage);
+  std::string index = args.size() == 2 ? args[1] : "";
   if (index.empty()) {
     const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
     if (!env || !*env) cli::usageError("no INDEX and no SLURM_ARRAY_TASK_ID", usage);
@@ -546,7 +548,7 @@ int sweepTaskCommand(int argc, char** argv) {
   }
   if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 9)
     cli::usageError("INDEX must be a whole number, got '" + index + "'", usage);
-  return runSweepTask(argv[2], std::stol(index));
+  return runSweepTask(args[0], std::stol(index));
 }
 
 }  // namespace berm_sim

@@ -179,4 +179,26 @@ expect_fast 3 "inputs/fifo: is not a regular file" -- validate berm-relax --psd 
 expect 2 "--slip-window must be 0 or at least the tilt box's time step" -- validate all --slip-window 0.001
 expect 2 "--slip-window must be 0 or at least the tilt box's time step" -- validate tilt-box --h 0.004 --slip-window 0.003
 expect 2 "--slip-window must be in \[0, 10\] s" -- validate tilt-box --slip-window 20
+# Issue #31: every command parses its options with the one parser (cli.h):
+# validate takes --file as run and sweep do, its keys checked alike.
+printf 'threads: 300\n' > bad.yaml
+expect_fast 2 "--threads must be an integer in 1-256" -- validate truck-static --file bad.yaml
+printf 'slip_window: 20\n' > bad.yaml
+expect_fast 2 "--slip-window must be in \[0, 10\] s" -- validate tilt-box --file bad.yaml
+printf 'quick: maybe\n' > bad.yaml
+expect_fast 2 "quick must be a boolean (true/false, yes/no, on/off, 1/0), got 'maybe'" -- validate all --file bad.yaml
+printf 'bogus: 1\n' > bad.yaml
+expect_fast 2 "unknown option '--bogus'" -- validate truck-static --file bad.yaml
+printf 'threads: 2\n' > bad.yaml
+expect_fast 2 "unknown validation 'tilt'" -- validate tilt --file bad.yaml
+expect_fast 3 "inputs/missing.yaml" -- validate truck-static --file inputs/missing.yaml
+expect_fast 2 "unknown option '-x'" -- validate -x
+# render-bag (catkin builds only) and sweep-task: positional arguments.
+if "$BIN" render-bag --help >/dev/null 2>&1; then
+  expect_fast 2 "no bag given" -- render-bag --out o
+  expect_fast 2 "unexpected argument 'b.bag'" -- render-bag a.bag b.bag --out o
+  expect_fast 2 "unknown option '--bogus'" -- render-bag a.bag --bogus 1 --out o
+fi
+expect_fast 2 "sweep-task needs a task list and an index" -- sweep-task a.tasks 1 2
+expect_fast 2 "unknown option '--bogus'" -- sweep-task a.tasks --bogus 1
 exit $fail
