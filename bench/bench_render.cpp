@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/render/renderer.h"
 
 int main(int argc, char** argv) {
@@ -57,8 +58,11 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) r.render(scene, cam);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("{\"bench\": \"render\", \"particles\": %d, \"width\": %d, \"height\": %d, \"samples\": %d, "
-              "\"frames\": %d, \"seconds\": %.3f, \"fps\": %.2f, \"target_fps\": 5}\n",
-              count, w, h, samples, frames, s, frames / s);
+  const berm_sim::Json j{{"bench", "render"}, {"particles", count},
+                         {"width", w},         {"height", h},
+                         {"samples", samples}, {"frames", frames},
+                         {"seconds", berm_sim::jsonFixed(s, 3)}, {"fps", berm_sim::jsonFixed(frames / s, 2)},
+                         {"target_fps", 5}};
+  std::printf("%s\n", berm_sim::jsonLine(j).c_str());
   return 0;
 }

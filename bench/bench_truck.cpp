@@ -9,6 +9,7 @@
 #include <exception>
 #include <string>
 
+#include "berm_sim/assets/json_line.h"
 #include "berm_sim/study/truck_scene.h"
 
 using namespace berm_sim;
@@ -94,15 +95,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_truck: %s\n", e.what());
     return 1;
   }
-  std::printf(
-      "{\"scene\": \"truck\", \"state\": \"%s\", \"bodies\": %zu, \"joints\": %zu, \"joint_rows\": %u, "
-      "\"contacts\": %.1f, \"iterations\": %.2f, \"threads\": %d, \"h_s\": %g, \"speed_kmh\": %g, \"sim_time_s\": %g, "
-      "\"steps\": %ld, \"steps_per_s\": %.1f, \"wall_s_per_step\": %.4g, \"wall_s_per_sim_s\": %.4g, "
-      "\"direct_solver_share\": %.3f, \"solve_share\": %.3f, \"collide_share\": %.3f, \"final_speed_kmh\": %.2f, "
-      "\"wall_total_s\": %.3f}\n",
-      so.truck.load_state.c_str(), truck.bodies().size(), w.joints().size(), joint_rows, contacts / steps,
-      iterations / steps, so.world.threads, h, speed_kmh, sim_time, steps, steps / wall, wall / steps,
-      wall / sim_time, total > 0 ? iterate / total : 0.0, total > 0 ? solve / total : 0.0,
-      total > 0 ? collide / total : 0.0, 3.6 * truck.forwardSpeed(w), wall);
+  const berm_sim::Json j{{"scene", "truck"},
+                         {"state", so.truck.load_state},
+                         {"bodies", truck.bodies().size()},
+                         {"joints", w.joints().size()},
+                         {"joint_rows", joint_rows},
+                         {"contacts", berm_sim::jsonFixed(contacts / steps, 1)},
+                         {"iterations", berm_sim::jsonFixed(iterations / steps, 2)},
+                         {"threads", so.world.threads},
+                         {"h_s", berm_sim::jsonSig(h)},
+                         {"speed_kmh", berm_sim::jsonSig(speed_kmh)},
+                         {"sim_time_s", berm_sim::jsonSig(sim_time)},
+                         {"steps", steps},
+                         {"steps_per_s", berm_sim::jsonFixed(steps / wall, 1)},
+                         {"wall_s_per_step", berm_sim::jsonSig(wall / steps, 4)},
+                         {"wall_s_per_sim_s", berm_sim::jsonSig(wall / sim_time, 4)},
+                         {"direct_solver_share", berm_sim::jsonFixed(total > 0 ? iterate / total : 0.0, 3)},
+                         {"solve_share", berm_sim::jsonFixed(total > 0 ? solve / total : 0.0, 3)},
+                         {"collide_share", berm_sim::jsonFixed(total > 0 ? collide / total : 0.0, 3)},
+                         {"final_speed_kmh", berm_sim::jsonFixed(3.6 * truck.forwardSpeed(w), 2)},
+                         {"wall_total_s", berm_sim::jsonFixed(wall, 3)}};
+  std::printf("%s\n", berm_sim::jsonLine(j).c_str());
   return 0;
 }
