@@ -241,10 +241,12 @@ std::size_t generateScenarioBerm(const ScenarioSpec& spec, const std::string& fi
 }
 
 BermEndLimits bermEndLimits(double start_lo_y, double start_hi_y, double length_m) {
-  const double slack = 1.0;  // [m]: the drift of a truck that starts beyond an end
+  // [m]: a head-on truck on a berm hardly longer than it is wide yaws a
+  // little as it ploughs; 1 m is a yaw of about 8 deg for a 15 m truck.
+  const double slack = 1.0;
   BermEndLimits l;
-  l.y_lo = start_lo_y < 0.0 ? start_lo_y - slack : 0.0;
-  l.y_hi = start_hi_y > length_m ? start_hi_y + slack : length_m;
+  l.y_lo = std::min(0.0, start_lo_y) - slack;
+  l.y_hi = std::max(length_m, start_hi_y) + slack;
   return l;
 }
 

@@ -210,16 +210,16 @@ TEST(Scenario, EachScenarioReleasesTheTruckAsSectionSixSays) {
 // "berm_end" (docs/fidelity.md, S3 at beta 10 deg: past the end, the end wall
 // holds the rock; the study's berm has no such wall). On a berm file without
 // particles, S3 at beta 10 deg runs along y at v cos 10 deg and toward the
-// berm at only v sin 10 deg: it reaches y = 60 m (about 7 s) long before its
+// berm at only v sin 10 deg: it reaches y = 61 m (about 7 s) long before its
 // wheels are 2.5 m past the far toe ("passed": over 10 s).
 TEST(Scenario, ATruckThatRidesBeyondABermEndEndsTheRunThere) {
   const BermEndLimits inside = bermEndLimits(10.0, 25.0, 60.0);
-  EXPECT_EQ(inside.y_lo, 0.0);
-  EXPECT_EQ(inside.y_hi, 60.0);
-  EXPECT_FALSE(beyondBermEnd(inside, 0.5, 59.5));
-  EXPECT_TRUE(beyondBermEnd(inside, 0.5, 60.1));
-  EXPECT_TRUE(beyondBermEnd(inside, -0.1, 20.0));
-  // A truck wider than the berm is long starts beyond both ends: 1 m of drift.
+  EXPECT_EQ(inside.y_lo, -1.0);
+  EXPECT_EQ(inside.y_hi, 61.0);
+  EXPECT_FALSE(beyondBermEnd(inside, 0.5, 60.9));
+  EXPECT_TRUE(beyondBermEnd(inside, 0.5, 61.1));
+  EXPECT_TRUE(beyondBermEnd(inside, -1.1, 20.0));
+  // A truck wider than the berm is long starts beyond both ends: 1 m more.
   const BermEndLimits wide = bermEndLimits(-2.0, 8.0, 6.0);
   EXPECT_EQ(wide.y_lo, -3.0);
   EXPECT_EQ(wide.y_hi, 9.0);

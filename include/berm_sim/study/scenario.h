@@ -96,9 +96,9 @@ struct ChassisSample {
 };
 
 /// The truck's extent along the berm (y, [m]) beyond which a run ends as
-/// "berm_end" (ScenarioResult::end_reason): the berm's ends (0, length), or
-/// 1 m beyond the truck's start where it starts beyond one (a berm shorter
-/// than the truck is wide: tests, demos).
+/// "berm_end" (ScenarioResult::end_reason): 1 m beyond the berm's ends (0,
+/// length), or beyond the truck's start where it starts beyond one (a berm
+/// shorter than the truck is wide: tests, demos).
 struct BermEndLimits {
   double y_lo = 0.0, y_hi = 0.0;
 };
