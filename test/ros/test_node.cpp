@@ -126,60 +126,53 @@ const FirstRun& firstRun() {
 //    simulated time: output_rate 100 Hz, particles_rate 5 Hz).
 TEST(BermSimNode, PublishesAtTheConfiguredRates) {
   const FirstRun& r = firstRun();
-  const std::vector<berm_sim::WheelStates>& g_wheels = r.wheels;
-  const std::vector<double>& g_particle_stamps = r.particle_stamps;
-  const std::vector<double>& g_clock = r.clock;
-  const std::set<std::string>& g_tf_children = r.tf_children;
-  const std::size_t g_particle_points = r.particle_points, g_tf_messages = r.tf_messages,
-                    g_tf_max_transforms = r.tf_max_transforms;
-  ASSERT_GE(g_wheels.size(), 40u);
-  for (std::size_t i = 1; i < g_wheels.size(); ++i) {
+  ASSERT_GE(r.wheels.size(), 40u);
+  for (std::size_t i = 1; i < r.wheels.size(); ++i) {
     SCOPED_TRACE(i);
-    EXPECT_NEAR(g_wheels[i].run_time - g_wheels[i - 1].run_time, 0.01, 1e-6);
-    EXPECT_NEAR(g_wheels[i].header.stamp.toSec() - g_wheels[i - 1].header.stamp.toSec(), 0.01, 1e-6);
+    EXPECT_NEAR(r.wheels[i].run_time - r.wheels[i - 1].run_time, 0.01, 1e-6);
+    EXPECT_NEAR(r.wheels[i].header.stamp.toSec() - r.wheels[i - 1].header.stamp.toSec(), 0.01, 1e-6);
   }
-  ASSERT_EQ(g_wheels.back().wheels.size(), 6u);
-  for (const berm_sim::WheelState& w : g_wheels.back().wheels) EXPECT_EQ(w.name.rfind("tyre_", 0), 0u) << w.name;
+  ASSERT_EQ(r.wheels.back().wheels.size(), 6u);
+  for (const berm_sim::WheelState& w : r.wheels.back().wheels) EXPECT_EQ(w.name.rfind("tyre_", 0), 0u) << w.name;
   // The loaded truck rests on its tyres: the contact forces carry its weight.
   double f = 0.0;
-  for (const berm_sim::WheelState& w : g_wheels.back().wheels) f += w.contact_force;
+  for (const berm_sim::WheelState& w : r.wheels.back().wheels) f += w.contact_force;
   EXPECT_NEAR(f, 629260.0 * 9.81, 0.15 * 629260.0 * 9.81);
 
-  ASSERT_GE(g_particle_stamps.size(), 3u);
-  for (std::size_t i = 1; i < g_particle_stamps.size(); ++i)
-    EXPECT_NEAR(g_particle_stamps[i] - g_particle_stamps[i - 1], 0.2, 1e-6);
-  EXPECT_GT(g_particle_points, 500u);
+  ASSERT_GE(r.particle_stamps.size(), 3u);
+  for (std::size_t i = 1; i < r.particle_stamps.size(); ++i)
+    EXPECT_NEAR(r.particle_stamps[i] - r.particle_stamps[i - 1], 0.2, 1e-6);
+  EXPECT_GT(r.particle_points, 500u);
 
   // /clock never goes backwards; while no run steps (the berm generation,
   // paused) it repeats its value, so that time is valid for new nodes.
-  ASSERT_GE(g_clock.size(), 500u);
+  ASSERT_GE(r.clock.size(), 500u);
   std::size_t advances = 0;
-  for (std::size_t i = 1; i < g_clock.size(); ++i) {
-    ASSERT_GE(g_clock[i], g_clock[i - 1]);
-    advances += g_clock[i] > g_clock[i - 1];
+  for (std::size_t i = 1; i < r.clock.size(); ++i) {
+    ASSERT_GE(r.clock[i], r.clock[i - 1]);
+    advances += r.clock[i] > r.clock[i - 1];
   }
   EXPECT_GE(advances, 500u);
-  EXPECT_GT(g_clock.front(), 0.0);
+  EXPECT_GT(r.clock.front(), 0.0);
   for (const char* f : {"chassis", "dump_body", "tyre_front_left", "tyre_rear_right_outer"})
-    EXPECT_TRUE(g_tf_children.count(f)) << f;
+    EXPECT_TRUE(r.tf_children.count(f)) << f;
   // base_link is a frame link: on /tf_static, not /tf.
-  EXPECT_FALSE(g_tf_children.count("base_link"));
+  EXPECT_FALSE(r.tf_children.count("base_link"));
   // One TFMessage per publication, every moving link in it.
-  EXPECT_GE(g_tf_max_transforms, 19u);
-  EXPECT_NEAR(double(g_tf_messages), double(g_wheels.size()), 0.1 * g_wheels.size() + 3);
+  EXPECT_GE(r.tf_max_transforms, 19u);
+  EXPECT_NEAR(double(r.tf_messages), double(r.wheels.size()), 0.1 * r.wheels.size() + 3);
 }
 
 // Issue #29 item 3: /joint_states carries rates (the wheels spin while the
 // truck rolls) and ~odom the chassis's pose and twist, REP 105 frames.
 TEST(BermSimNode, JointStatesAndOdometry) {
-  const std::vector<sensor_msgs::JointState>& g_joints = firstRun().joints;
-  const std::vector<nav_msgs::Odometry>& g_odom = firstRun().odom;
-  ASSERT_FALSE(g_joints.empty());
-  ASSERT_FALSE(g_odom.empty());
-  const sensor_msgs::JointState& js = g_joints.back();
+  const FirstRun& r = firstRun();
+  ASSERT_FALSE(r.joints.empty());
+  ASSERT_FALSE(r.odom.empty());
+  const sensor_msgs::JointState& js = r.joints.back();
   ASSERT_EQ(js.name.size(), js.velocity.size());
   ASSERT_EQ(js.name.size(), js.position.size());
-  const nav_msgs::Odometry& od = g_odom.back();
+  const nav_msgs::Odometry& od = r.odom.back();
   EXPECT_EQ(od.header.frame_id, "odom");
   EXPECT_EQ(od.child_frame_id, "base_link");
   const double v = od.twist.twist.linear.x;  // 10 km/h forward, in base_link
@@ -194,12 +187,12 @@ TEST(BermSimNode, JointStatesAndOdometry) {
   }
   EXPECT_EQ(wheels, 6);
   bool spring_moves = false;
-  for (const sensor_msgs::JointState& j : g_joints)
+  for (const sensor_msgs::JointState& j : r.joints)
     for (std::size_t i = 0; i < j.name.size(); ++i)
       if (j.name[i].find("suspension") != std::string::npos && std::abs(j.velocity[i]) > 1e-4) spring_moves = true;
   EXPECT_TRUE(spring_moves);
   // ~odom's speed is the derivative of its pose.
-  const nav_msgs::Odometry& a = g_odom[g_odom.size() - 11];
+  const nav_msgs::Odometry& a = r.odom[r.odom.size() - 11];
   const double dt = od.header.stamp.toSec() - a.header.stamp.toSec();
   EXPECT_NEAR((od.pose.pose.position.x - a.pose.pose.position.x) / dt, v, 0.05 * v);
 }

@@ -404,6 +404,7 @@ TEST(SweepSeeds, EachSeedOnItsBermWithItsCriticalVelocityAndTheSpread) {
     ++per_seed[r.at("seed")];
     EXPECT_EQ(r.at("run"), runName(seed, v));
     EXPECT_NEAR(num(r, "stop_position_m"), kX0 + 0.2 * v + seedShift(seed), 1e-6) << r.at("run");
+    EXPECT_EQ(r.at("end_reason"), r.at("stopped") == "1" ? "stopped" : "passed") << r.at("run");
   }
   EXPECT_EQ(per_seed, (std::map<std::string, int>{{"1", 5}, {"2", 4}, {"3", 5}}));
 
