@@ -134,10 +134,20 @@ if(NOT BERM_SIM_CORE_ONLY)
   set_target_properties(berm_sim_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
+# Every program's main() first calls passiveOmpWait (OpenMP threads that
+# wait sleep, unless the user sets OMP_WAIT_POLICY): src/programs/omp_wait_policy.h.
+add_library(berm_sim_wait_policy OBJECT src/programs/omp_wait_policy.cpp)
+target_include_directories(berm_sim_wait_policy INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src/programs)
+target_compile_options(berm_sim_wait_policy PRIVATE -Wall -Wextra)
+function(berm_sim_wait_policy target)
+  target_link_libraries(${target} PRIVATE berm_sim_wait_policy)
+endfunction()
+
 if(NOT BERM_SIM_CORE_ONLY)
   add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
     src/programs/validation_report.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_render)
+  berm_sim_wait_policy(berm_sim)
 endif()
 
 # ----------------------------------------------------------------- ros ----
@@ -154,6 +164,7 @@ if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
 
   add_executable(berm_sim_node src/programs/berm_sim_node.cpp)
   target_link_libraries(berm_sim_node PRIVATE berm_sim_ros)
+  berm_sim_wait_policy(berm_sim_node)
 endif()
 
 # ----------------------------------------------------------- programs ----
@@ -165,6 +176,7 @@ if(catkin_FOUND AND NOT BERM_SIM_CORE_ONLY)
 endif()
 add_executable(berm_sim_core_demo src/programs/core_demo.cpp)
 target_link_libraries(berm_sim_core_demo PRIVATE berm_sim_core)
+berm_sim_wait_policy(berm_sim_core_demo)
 
 # -------------------------------------------------------------- bench ----
 # Built by `all` when berm_sim is the top-level project; in a catkin
@@ -182,6 +194,7 @@ foreach(src ${BERM_SIM_BENCH_SOURCES})
   if(name STREQUAL "bench_truck" OR name STREQUAL "bench_render")
     if(NOT BERM_SIM_CORE_ONLY)
       add_executable(${name} ${src})
+      berm_sim_wait_policy(${name})
       if(name STREQUAL "bench_render")
         target_link_libraries(${name} PRIVATE berm_sim_render)
       else()
@@ -192,6 +205,7 @@ foreach(src ${BERM_SIM_BENCH_SOURCES})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE berm_sim_core)
+  berm_sim_wait_policy(${name})
 endforeach()
 if(NOT BERM_SIM_BENCH_IN_ALL)
   foreach(src ${BERM_SIM_BENCH_SOURCES})
@@ -333,6 +347,7 @@ if(BERM_SIM_TESTING)
     endif()
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
+    add_test(NAME cli.wait_policy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/wait_policy.sh $<TARGET_FILE:berm_sim>)
     set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
     # A sweep as Slurm job arrays on a single-node Slurm the test starts itself.
     add_test(NAME cluster.slurm_sweep

@@ -29,6 +29,7 @@
 
 #include "berm_sim/core/pile_scene.h"
 #include "berm_sim/core/spook.h"
+#include "omp_wait_policy.h"
 
 using namespace berm_sim;
 
@@ -54,6 +55,7 @@ double peakRssMb() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   std::string input, output, scene = "collapse";
   double wall_radius = 0.0, sim_time = 10.0, min_time = 0.2, check_every = 0.05, ke_tol = 1e-4, density = 2600.0;
   int wall_sides = 24;

@@ -11,6 +11,7 @@
 
 #include "berm_sim/core/pile_scene.h"
 #include "berm_sim/core/spook.h"
+#include "omp_wait_policy.h"
 
 using namespace berm_sim;
 
@@ -37,6 +38,7 @@ double peakRssMb() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   PileSpec spec;
   spec.count = 20000;
   spec.d_min = 0.06;

@@ -13,8 +13,10 @@
 
 #include "berm_sim/assets/json_line.h"
 #include "berm_sim/render/renderer.h"
+#include "omp_wait_policy.h"
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   using namespace berm_sim;
   int count = 100000, frames = 10, w = 1280, h = 720, samples = 4;
   for (int i = 1; i < argc; ++i) {

@@ -11,6 +11,7 @@
 
 #include "berm_sim/assets/json_line.h"
 #include "berm_sim/study/truck_scene.h"
+#include "omp_wait_policy.h"
 
 using namespace berm_sim;
 
@@ -30,6 +31,7 @@ namespace {
 }  // namespace
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   double sim_time = 5.0, speed_kmh = 30.0, settle = 0.5;
   TruckSceneOptions so;
   so.world = truckWorldSettings();

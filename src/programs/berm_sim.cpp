@@ -33,6 +33,7 @@
 #include "berm_sim/study/truck_validation.h"
 #include "cli.h"
 #include "validation_report.h"
+#include "omp_wait_policy.h"
 #include "commands.h"
 
 namespace {
@@ -686,6 +687,7 @@ int validate(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   if (argc < 2) usageError("missing command");
   const std::string cmd = argv[1];
   try {

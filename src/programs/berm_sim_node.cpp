@@ -11,6 +11,7 @@
 #include <string>
 
 #include "berm_sim/ros/sim_node.h"
+#include "omp_wait_policy.h"
 
 namespace {
 void onSignal(int) { berm_sim::SimNode::requestShutdown(); }
@@ -25,6 +26,7 @@ bool startedByRoslaunch() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   // Our own SIGINT/SIGTERM handling: the run ends and the bag is closed
   // (indexed) first, at any moment (also during the berm generation).
   ros::init(argc, argv, "berm_sim_node", ros::init_options::NoSigintHandler);

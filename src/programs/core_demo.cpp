@@ -8,10 +8,12 @@
 #include <string>
 
 #include "berm_sim/core/pile_scene.h"
+#include "omp_wait_policy.h"
 
 using namespace berm_sim;
 
 int main(int argc, char** argv) {
+  berm_sim::passiveOmpWait(argv);  // may re-exec: first
   int threads = 2;
   std::size_t count = 3000;
   for (int i = 1; i < argc; ++i) {

@@ -2,6 +2,7 @@
 #include "berm_sim/study/run_profile.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace berm_sim {
@@ -39,12 +40,20 @@ std::string profileTable(const ScenarioResult& r) {
   return o.str();
 }
 
+std::string ompWaitPolicy() {
+  if (const char* p = std::getenv("OMP_WAIT_POLICY")) return p;
+  return std::getenv("GOMP_SPINCOUNT") ? "spincount " + std::string(std::getenv("GOMP_SPINCOUNT")) : "default";
+}
+
 Json profileJson(const ScenarioResult& r) {
   Json j = Json::object();
   for (const ProfileRow& row : profileRows(r)) j[std::string(row.name) + "_s"] = jsonSig(row.wall_s, 4);
   j["stepped_s"] = jsonSig(steppedSeconds(r), 4);
   j["setup_s"] = jsonSig(r.wall_setup_s, 4);
   j["simulated_s"] = jsonSig(r.stop_time_s, 4);
+  j["max_threads"] = r.max_threads;
+  j["mean_threads"] = jsonSig(r.mean_threads, 4);
+  j["omp_wait_policy"] = ompWaitPolicy();
   return j;
 }
 

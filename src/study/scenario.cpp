@@ -266,6 +266,7 @@ struct ScenarioRun::Impl {
   Vec3 start = Vec3::Zero();
   double t0 = 0.0, next_out = 0.0, slow_since = -1.0, clear_x = 0.0;
   double sweeps_sum = 0.0;
+  double threads_sum = 0.0;
   BermEndLimits end_limits;  // beyond them the run ends as "berm_end"
   bool ended = false;
   /// Records an output sample when one is due.
@@ -479,6 +480,7 @@ bool ScenarioRun::step() {
   const StepStats& ss = world.stats();
   res.stages += ss.stages;
   I.sweeps_sum += ss.solve.iterations;
+  I.threads_sum += ss.threads;
   const std::uint32_t np = static_cast<std::uint32_t>(world.particles().size());
   std::fill(I.touching.begin(), I.touching.end(), false);
   for (const BodyContact& bc : world.bodyContacts()) {
@@ -548,7 +550,9 @@ ScenarioResult ScenarioRun::finish() {
   I.ended = true;
   ScenarioResult res = I.res;
   if (res.steps > 0) res.mean_sweeps = I.sweeps_sum / static_cast<double>(res.steps);
+  if (res.steps > 0) res.mean_threads = I.threads_sum / static_cast<double>(res.steps);
   const World& world = *I.world;
+  res.max_threads = std::max(1, world.settings().threads);
   // Last sample at the end.
   for (std::size_t k = 0; k < I.tyres.size(); ++k) {
     WheelSample s;

@@ -26,7 +26,15 @@ std::vector<ProfileRow> profileRows(const ScenarioResult& r);
 std::string profileTable(const ScenarioResult& r);
 
 /// The same as a JSON object {"<stage>_s": ..., "stepped_s", "setup_s",
-/// "simulated_s"} (keys: the stage names with "_s").
+/// "simulated_s"} (keys: the stage names with "_s"), then the threads:
+/// "max_threads" (--threads), "mean_threads" (the governor's mean over the
+/// steps) and "omp_wait_policy" (ompWaitPolicy()).
 Json profileJson(const ScenarioResult& r);
+
+/// How OpenMP's waiting threads wait in this process: OMP_WAIT_POLICY
+/// ("passive": the programs' default, src/programs/omp_wait_policy.cpp),
+/// "spincount N" for GOMP_SPINCOUNT, or "default" (libgomp's own: spin, then
+/// sleep).
+std::string ompWaitPolicy();
 
 }  // namespace berm_sim

@@ -137,6 +137,10 @@ struct ScenarioResult {
   StageTimes stages;
   double wall_output_s = 0.0;
   double wall_setup_s = 0.0;      // truck presettle, berm generation or loading, placement [s]
+  /// Threads the run's steps ran on (StepStats::threads, the thread
+  /// governor's choice), mean over the steps; the most allowed is the spec's.
+  double mean_threads = 0.0;
+  int max_threads = 1;
   double mean_sweeps = 0.0;       // PGS sweeps per step, mean over the run
   double max_residual_impact = 0.0;  // largest main-stage residual while a tyre touches the berm [m/s]
   std::vector<WheelTrack> wheels;
