@@ -15,6 +15,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/assets/yaml_util.h"
+#include "berm_sim/study/run_parameters.h"
 
 namespace berm_sim::cli {
 
@@ -47,9 +48,11 @@ inline double parseNumber(const std::string& opt, const std::string& text, const
   return v;
 }
 
-/// The largest seed the commands take: 9e15, below 2^53, so that a seed
-/// survives the JSON and CSV files that record it as a number.
-constexpr std::uint64_t kMaxSeed = 9000000000000000ull;
+/// The largest seed the commands take: the seed's row (run_parameters.h),
+/// 9e15, below 2^53, so that a seed survives the JSON and CSV files that
+/// record it as a number.
+constexpr std::uint64_t kMaxSeed = static_cast<std::uint64_t>(runParameter(RunParam::seed).range.hi);
+static_assert(kMaxSeed == 9000000000000000ull && kMaxSeed < (1ull << 53), "kMaxSeed: 9e15, below 2^53");
 
 /// A seed: a decimal integer in [0, kMaxSeed] (digits only: "1e30", "-1",
 /// "2.5" and "0x10" are refused), or a usage error naming the option.

@@ -1,14 +1,13 @@
 // `berm_sim run`: one truck-berm run (scenario.h). See docs/cli.md.
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "berm_sim/assets/asset_error.h"
@@ -17,6 +16,7 @@
 #include "berm_sim/assets/yaml_util.h"
 #include "berm_sim/render/run_frames.h"
 #include "berm_sim/study/fill_progress.h"
+#include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/run_profile.h"
 #include "berm_sim/study/scenario.h"
 #include "cli.h"
@@ -26,7 +26,7 @@ namespace berm_sim {
 
 namespace {
 
-const char* kRunUsage =
+const char* kRunUsageIntro =
     "usage: berm_sim run [options]\n"
     "\n"
     "One run of the loaded CAT 797F against a berm (model.md sections 6 and 7).\n"
@@ -34,42 +34,9 @@ const char* kRunUsage =
     "summary (with --json: the result JSON as one line on stdout).\n"
     "\n"
     "Options (the same keys, without the dashes and with _ for -, in --file):\n"
-    "  --file FILE        a YAML file of these options; the command line overrides it\n"
-    "  --scenario S       exactly S1 (reversing), S2 (head-on), S3 (shallow angle), S4 (skid)\n"
-    "                     (default S2)\n"
-    "  --berm T           tri, tra1, tra2 (Table 8; default tri)\n"
-    "  --height M         berm height H (default 2)\n"
-    "  --top-width M      top width B (default: 0, 1, 2 m for tri, tra1, tra2)\n"
-    "  --batter-deg D     mould batter angle (default 40)\n"
-    "  --length M         berm length (default 30 for S1/S2, 60 for S3/S4)\n"
-    "  --speed-kmh V      approach speed (default 20; at most 200)\n"
-    "  --angle-deg B      approach angle beta between berm axis and travel\n"
-    "                     (default 90 for S1/S2, 30 for S3, 0 for S4)\n"
-    "  --skid-ratio S     S4: share of the speed toward the berm (default 0.5)\n"
-    "  --load L           loaded or empty (default loaded)\n"
-    "  --resolution R     coarse (PSD x 2, 1/8 of the particles, quick), medium (PSD x\n"
-    "                     1.4, about 1/3) or full (the study's PSD); default coarse.\n"
-    "                     Measured against full on the back analysis and on S1\n"
-    "                     (docs/fidelity.md): see RESOLUTION below\n"
-    "  --berm-file FILE   use a saved berm (a regular file) instead of generating one\n"
-    "                     (its geometry and PSD scale, so its resolution, win)\n"
-    "  --save-berm FILE   save the generated berm for reuse (with --berm-file)\n"
-    "  --clearance M      gap between the truck and the near toe at the start (0.5)\n"
-    "  --max-time S       simulated time limit after the release (default 20)\n"
-    "  --sleep-speed V    let rock slower than V m/s for 50 ms, farther than the wake\n"
-    "                     margin from the truck, sleep (frozen; docs/physics.md \"Sleeping\"); 0: off\n"
-    "  --wake-margin M    rock within M m of the truck's bounds stays awake (default 3)\n"
-    "  --seed N           berm sampling seed, an integer in [0, 9e15] (default 1)\n"
-    "  --h S              time step (default: the resolution's, 1e-3 s)\n"
-    "  --iterations N     most PGS sweeps per step (default: the resolution's, 100)\n"
-    "  --threads N        solver threads, 1-256 (default 1)\n"
-    "  --fixed-threads    every step on exactly N threads (default: a step may use\n"
-    "                     fewer when that measures faster, e.g. on a busy machine;\n"
-    "                     the results are the same for any thread count)\n"
-    "  --truck-config FILE  truck extension file (default: the package's config/truck.yaml)\n"
-    "  --impact-joints J  free (default): the compliant joints (tyre locks, struts) take\n"
-    "                     no impulse in the impact stage; held: they are kept at\n"
-    "                     velocity level there (docs/fidelity.md)\n"
+    "  --file FILE        a YAML file of these options; the command line overrides it\n";
+// After the run parameters' lines (run_parameters.h: runOptionsHelp()).
+const char* kRunUsageRest =
     "  --out DIR          output folder (default runs/<scenario>_<berm>_H<h>_<v>kmh_<res>)\n"
     "  --json             print the result JSON on stdout\n"
     "  --profile          print the wall time by stage of the step (collision, impact\n"
@@ -102,60 +69,105 @@ const char* kRunUsage =
     "Exit status: 0 the run finished (stopped or not), 2 bad usage, 3 a rejected\n"
     "input file or a numerical blow-up. Nothing is written for bad input.\n";
 
-[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kRunUsage); }
+/// The usage text: the run parameters' option lines come from their table.
+const char* runUsage() {
+  static const std::string text = std::string(kRunUsageIntro) + runOptionsHelp() + kRunUsageRest;
+  return text.c_str();
+}
 
+[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, runUsage()); }
+
+/// The options; the run parameters' defaults are their table's
+/// (run_parameters.h), unset is std::nullopt.
 struct RunOptions {
-  std::string scenario = scenarioName(Scenario::S2), berm = "tri", load = "loaded", resolution = "coarse";
-  double height = 2.0, top_width = NAN, batter = 40.0, length = NAN, speed = 20.0, angle = NAN, skid = 0.5;
-  double clearance = 0.5, max_time = 20.0;
-  double sleep_speed = 0.0, wake_margin = 3.0;
-  double h = NAN, iterations = NAN;  // NaN: the resolution preset's
-  std::string berm_file, save_berm, out, truck_config, impact_joints = "free";
-  std::uint64_t seed = 1;
-  double threads = 1;
+  std::string scenario = runDefaultText(RunParam::scenario), berm = runDefaultText(RunParam::berm),
+              load = runDefaultText(RunParam::load), resolution = runDefaultText(RunParam::resolution);
+  double height = runDefault(RunParam::height), batter = runDefault(RunParam::batter_deg),
+         speed = runDefault(RunParam::speed_kmh), skid = runDefault(RunParam::skid_ratio);
+  std::optional<double> top_width, length, angle;
+  double clearance = runDefault(RunParam::clearance), max_time = runDefault(RunParam::max_time);
+  double sleep_speed = runDefault(RunParam::sleep_speed), wake_margin = runDefault(RunParam::wake_margin);
+  double h = runDefault(RunParam::h), iterations = runDefault(RunParam::iterations);
+  std::string berm_file, save_berm, out, truck_config, impact_joints = runDefaultText(RunParam::impact_joints);
+  std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
+  double threads = runDefault(RunParam::threads);
   bool fixed_threads = false;
   bool json = false, render = false, profile = false;
   RunRenderOptions ro;
 };
+
+/// The option's field, by the run parameter (one of the overloads' kinds).
+double* numberField(RunOptions& o, RunParam p) {
+  switch (p) {
+    case RunParam::height: return &o.height;
+    case RunParam::batter_deg: return &o.batter;
+    case RunParam::speed_kmh: return &o.speed;
+    case RunParam::skid_ratio: return &o.skid;
+    case RunParam::clearance: return &o.clearance;
+    case RunParam::max_time: return &o.max_time;
+    case RunParam::sleep_speed: return &o.sleep_speed;
+    case RunParam::wake_margin: return &o.wake_margin;
+    case RunParam::h: return &o.h;
+    case RunParam::iterations: return &o.iterations;
+    case RunParam::threads: return &o.threads;
+    default: return nullptr;
+  }
+}
+
+std::optional<double>* unsetField(RunOptions& o, RunParam p) {
+  switch (p) {
+    case RunParam::top_width: return &o.top_width;
+    case RunParam::length: return &o.length;
+    case RunParam::angle_deg: return &o.angle;
+    default: return nullptr;
+  }
+}
+
+std::string* textField(RunOptions& o, RunParam p) {
+  switch (p) {
+    case RunParam::scenario: return &o.scenario;
+    case RunParam::berm: return &o.berm;
+    case RunParam::load: return &o.load;
+    case RunParam::resolution: return &o.resolution;
+    case RunParam::berm_file: return &o.berm_file;
+    case RunParam::save_berm: return &o.save_berm;
+    case RunParam::truck_config: return &o.truck_config;
+    case RunParam::impact_joints: return &o.impact_joints;
+    default: return nullptr;
+  }
+}
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
+/// Sets a run parameter's option from its text, as its row's kind reads it.
+void setParameter(RunOptions& o, const RunParameter& r, const std::string& name, const std::string& v) {
+  if (r.kind == ParamKind::Seed) {
+    o.seed = cli::parseSeed(r.cli, v, runUsage());
+  } else if (r.kind == ParamKind::Flag) {
+    o.fixed_threads = cli::parseBool(name, v, runUsage());  // the one flag of the table
+  } else if (std::string* t = textField(o, r.id)) {
+    *t = r.id == RunParam::berm ? lower(v) : v;  // a scenario is exactly its name (check)
+  } else {
+    const double x = cli::parseNumber(std::string("--") + name, v, runUsage());
+    if (double* f = numberField(o, r.id)) *f = x;
+    else *unsetField(o, r.id) = x;
+  }
+}
+
 /// Sets one option from its name (without dashes, '-' or '_') and text.
 void setOption(RunOptions& o, const std::string& name, const std::string& v) {
-  auto number = [&]() { return cli::parseNumber("--" + name, v, kRunUsage); };
+  auto number = [&]() { return cli::parseNumber("--" + name, v, runUsage()); };
   std::string n = name;
   std::replace(n.begin(), n.end(), '_', '-');
-  if (n == "scenario") o.scenario = v;  // exactly a scenario's name (check)
-  else if (n == "berm") o.berm = lower(v);
-  else if (n == "height") o.height = number();
-  else if (n == "top-width") o.top_width = number();
-  else if (n == "batter-deg") o.batter = number();
-  else if (n == "length") o.length = number();
-  else if (n == "speed-kmh") o.speed = number();
-  else if (n == "angle-deg") o.angle = number();
-  else if (n == "skid-ratio") o.skid = number();
-  else if (n == "load") o.load = v;
-  else if (n == "resolution") o.resolution = v;
-  else if (n == "berm-file") o.berm_file = v;
-  else if (n == "save-berm") o.save_berm = v;
-  else if (n == "clearance") o.clearance = number();
-  else if (n == "max-time") o.max_time = number();
-  else if (n == "sleep-speed") o.sleep_speed = number();
-  else if (n == "wake-margin") o.wake_margin = number();
-  else if (n == "seed") o.seed = cli::parseSeed("--seed", v, kRunUsage);
-  else if (n == "h") o.h = number();
-  else if (n == "iterations") o.iterations = number();
-  else if (n == "threads") o.threads = number();
-  else if (n == "fixed-threads") o.fixed_threads = cli::parseBool(name, v, kRunUsage);
+  const RunParameter* r = findRunParameter(n);
+  if (r && (r->uses & kUseRun)) setParameter(o, *r, name, v);
   else if (n == "out") o.out = v;
-  else if (n == "truck-config") o.truck_config = v;
-  else if (n == "impact-joints") o.impact_joints = v;
-  else if (n == "json") o.json = cli::parseBool(name, v, kRunUsage);
-  else if (n == "render") o.render = cli::parseBool(name, v, kRunUsage);
-  else if (n == "profile") o.profile = cli::parseBool(name, v, kRunUsage);
+  else if (n == "json") o.json = cli::parseBool(name, v, runUsage());
+  else if (n == "render") o.render = cli::parseBool(name, v, runUsage());
+  else if (n == "profile") o.profile = cli::parseBool(name, v, runUsage());
   else if (n == "camera") o.ro.camera = v;
   else if (n == "fps") o.ro.fps = number();
   else if (n == "size") {
@@ -181,51 +193,36 @@ void setOption(RunOptions& o, const std::string& name, const std::string& v) {
   else usageError("unknown option '--" + name + "'");
 }
 
-void check(const RunOptions& o) {
-  if (!isScenarioName(o.scenario)) usageError("--scenario must be " + scenarioNames() + ", got '" + o.scenario + "'");
-  if (o.berm != "tri" && o.berm != "tra1" && o.berm != "tra2") usageError("--berm must be tri, tra1 or tra2");
-  if (!(o.height > 0.0 && o.height <= 10.0)) usageError("--height must be in (0, 10] m");
-  if (!std::isnan(o.top_width) && !(o.top_width >= 0.0 && o.top_width <= 20.0)) usageError("--top-width must be in [0, 20] m");
-  if (!(o.batter > 5.0 && o.batter < 85.0)) usageError("--batter-deg must be in (5, 85) deg");
-  if (!std::isnan(o.length) && !(o.length >= 5.0 && o.length <= 200.0)) usageError("--length must be in [5, 200] m");
-  if (!(o.speed > 0.0 && o.speed <= 200.0)) usageError("--speed-kmh must be in (0, 200] km/h");
-  if (!std::isnan(o.angle) && !(o.angle >= 0.0 && o.angle <= 90.0)) usageError("--angle-deg must be in [0, 90] deg");
-  if (!(o.skid > 0.0 && o.skid < 1.0)) usageError("--skid-ratio must be in (0, 1)");
-  if (o.load != "loaded" && o.load != "empty") usageError("--load must be loaded or empty");
-  try {
-    resolutionPsdScale(o.resolution);
-  } catch (const std::invalid_argument&) {
-    usageError("--resolution must be " + resolutionNames() + ", got '" + o.resolution + "'");
+/// Every run parameter's check (its table row's range or choices).
+void checkParameters(RunOptions& o) {
+  for (const RunParameter& r : kRunParameters) {
+    if (!(r.uses & kUseRun)) continue;
+    if (r.kind == ParamKind::Choice) checkRunChoice(r.id, *textField(o, r.id), Spelling::Cli);
+    else if (double* f = numberField(o, r.id)) checkRunParam(r.id, *f, Spelling::Cli);
+    else if (std::optional<double>* u = unsetField(o, r.id)) checkRunParam(r.id, *u, Spelling::Cli);
   }
-  if (!(o.clearance >= 0.0 && o.clearance <= 20.0)) usageError("--clearance must be in [0, 20] m");
-  if (!(o.max_time > 0.0 && o.max_time <= 600.0)) usageError("--max-time must be in (0, 600] s");
-  if (!(o.sleep_speed >= 0.0 && o.sleep_speed <= 1.0)) usageError("--sleep-speed must be in [0, 1] m/s");
-  if (!(o.wake_margin >= 0.0 && o.wake_margin <= 100.0)) usageError("--wake-margin must be in [0, 100] m");
-  if (!std::isnan(o.h) && !(o.h >= 1e-5 && o.h <= 1e-2)) usageError("--h must be in [1e-5, 1e-2] s");
-  if (!std::isnan(o.iterations) && !(o.iterations >= 1 && o.iterations <= 10000 && o.iterations == std::floor(o.iterations)))
-    usageError("--iterations must be an integer in 1-10000");
-  if (o.threads < 1 || o.threads > 256 || o.threads != std::floor(o.threads)) usageError("--threads must be 1-256");
-  if (o.impact_joints != "free" && o.impact_joints != "held")
-    usageError("--impact-joints must be free or held, got '" + o.impact_joints + "'");
+  // stat, not open: a FIFO is refused at once.
+  if (!o.berm_file.empty()) checkInputFile(RunParam::berm_file, o.berm_file, Spelling::Cli);
+}
+
+void check(RunOptions& o) {
+  try {
+    checkParameters(o);
+  } catch (const std::invalid_argument& e) {
+    usageError(e.what());
+  }
   if (!o.berm_file.empty() && !o.save_berm.empty()) usageError("--save-berm and --berm-file exclude each other");
   try {
     validate(o.ro);
   } catch (const std::invalid_argument& e) {
     usageError(e.what());
   }
-  if (!o.berm_file.empty()) {
-    // stat, not open: opening a FIFO would wait for a writer.
-    struct stat st;
-    if (::stat(o.berm_file.c_str(), &st) != 0)
-      usageError("--berm-file: cannot open '" + o.berm_file + "': " + std::strerror(errno));
-    if (!S_ISREG(st.st_mode)) usageError("--berm-file: '" + o.berm_file + "' is not a regular file");
-  }
 }
 
 /// The options from --file and the command line, checked; false for --help.
 bool readOptions(int argc, char** argv, RunOptions& o) {
   // A --file is read first, so that the command line overrides it.
-  if (!cli::parseOptions(argc, argv, kRunUsage, {"json", "render", "profile", "fixed-threads"},
+  if (!cli::parseOptions(argc, argv, runUsage(), {"json", "render", "profile", "fixed-threads"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
     return false;
   check(o);
@@ -247,10 +244,9 @@ int runCommand(int argc, char** argv) {
   const std::string resolution =
       o.berm_file.empty() ? o.resolution : resolutionLabel(readBermStateHeader(o.berm_file).params.psd_scale);
 
-  ScenarioSpec s = studyScenarioSpec(parseScenario(o.scenario), o.berm, o.height, o.speed, o.resolution,
-                                     std::isnan(o.length) ? 0.0 : o.length);
+  ScenarioSpec s = studyScenarioSpec(parseScenario(o.scenario), o.berm, o.height, o.speed, o.resolution, o.length);
   const std::string type = s.berm.type;
-  if (!std::isnan(o.top_width)) s.berm.top_width = o.top_width;
+  if (o.top_width) s.berm.top_width = *o.top_width;
   s.berm.batter_deg = o.batter;
   s.angle_deg = o.angle;
   s.skid_ratio = o.skid;
@@ -261,8 +257,8 @@ int runCommand(int argc, char** argv) {
   s.max_time_s = o.max_time;
   s.sleep_speed = o.sleep_speed;
   s.wake_margin_m = o.wake_margin;
-  if (!std::isnan(o.h)) s.h = o.h;
-  if (!std::isnan(o.iterations)) s.iterations = static_cast<int>(o.iterations);
+  s.h = o.h;
+  s.iterations = static_cast<int>(o.iterations);
   s.seed = o.seed;
   s.threads = static_cast<int>(o.threads);
   s.adaptive_threads = !o.fixed_threads;
@@ -270,12 +266,12 @@ int runCommand(int argc, char** argv) {
   s.impact_holds_compliant = o.impact_joints == "held";
   char name[160];
   std::snprintf(name, sizeof name, "runs/%s_%s_H%g_%gkmh%s_%s", o.scenario.c_str(), o.berm.c_str(), o.height, o.speed,
-                std::isnan(o.angle) ? "" : ("_b" + std::to_string(static_cast<int>(std::lround(o.angle)))).c_str(),
+                o.angle ? ("_b" + std::to_string(static_cast<int>(std::lround(*o.angle)))).c_str() : "",
                 resolution.c_str());
   const std::string out = o.out.empty() ? std::string(name) : o.out;
   // Output paths are checked before anything runs (not after the run).
-  if (!o.save_berm.empty()) cli::requireWritableFile("--save-berm", o.save_berm, kRunUsage);
-  cli::requireWritableFolder("--out", out, kRunUsage);
+  if (!o.save_berm.empty()) cli::requireWritableFile("--save-berm", o.save_berm, runUsage());
+  cli::requireWritableFolder("--out", out, runUsage());
 
   std::fprintf(stderr, "berm_sim: run %s, %s H = %g m, %g km/h, resolution %s, %d thread(s)\n", o.scenario.c_str(),
                type.c_str(), o.height, o.speed, resolution.c_str(), s.threads);

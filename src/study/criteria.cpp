@@ -6,11 +6,11 @@
 
 namespace berm_sim {
 
-CriteriaLines criteriaLines(const BermGeometry& g, Scenario scenario, double c1_override) {
+CriteriaLines criteriaLines(const BermGeometry& g, Scenario scenario, std::optional<double> c1_override) {
   g.validate();
   CriteriaLines l;
   l.c1_x = g.top_width > 0.0 ? 0.5 * g.top_width : 0.0;
-  if (std::isfinite(c1_override)) l.c1_x = c1_override;
+  if (c1_override) l.c1_x = *c1_override;
   l.c2_x = 0.5 * g.baseWidth();
   l.c2_applies = scenarioFacts(scenario).c2_applies;
   return l;

@@ -30,17 +30,18 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 double approachAngle(const ScenarioSpec& s) {
-  return std::isnan(s.angle_deg) ? scenarioFacts(s.scenario).default_angle_deg : s.angle_deg;
+  return s.angle_deg.value_or(scenarioFacts(s.scenario).default_angle_deg);
 }
 
 void validate(const ScenarioSpec& s) {
   const bool skidding = scenarioFacts(s.scenario).approach == Approach::Skidding;
-  if (!(s.speed_kmh > 0.0 && s.speed_kmh <= 200.0))
-    throw std::invalid_argument("scenario: the speed must be in (0, 200] km/h");
+  if (!inRange(RunParam::speed_kmh, s.speed_kmh))
+    throw std::invalid_argument("scenario: the speed must be in " + rangeText(RunParam::speed_kmh));
   const double a = approachAngle(s);
-  if (!(a >= 0.0 && a <= 90.0)) throw std::invalid_argument("scenario: the approach angle must be in [0, 90] deg");
-  if (skidding && !(s.skid_ratio > 0.0 && s.skid_ratio < 1.0))
-    throw std::invalid_argument("scenario: the skid ratio must be in (0, 1)");
+  if (!inRange(RunParam::angle_deg, a))
+    throw std::invalid_argument("scenario: the approach angle must be in " + rangeText(RunParam::angle_deg));
+  if (skidding && !inRange(RunParam::skid_ratio, s.skid_ratio))
+    throw std::invalid_argument("scenario: the skid ratio must be in " + rangeText(RunParam::skid_ratio));
   if (!skidding && a < 1.0)
     throw std::invalid_argument("scenario: approach angles below 1 deg are the skidding scenario S4");
   if (!(s.clearance_m >= 0.0 && s.presettle_s >= 0.0 && s.max_time_s > 0.0 && s.output_dt_s > 0.0 && s.h > 0.0))
@@ -190,13 +191,13 @@ std::string resolutionLabel(double psd_scale) {
 }
 
 ScenarioSpec studyScenarioSpec(Scenario scenario, const std::string& berm, double height_m,
-                               double speed_kmh, const std::string& resolution, double length_m) {
+                               double speed_kmh, const std::string& resolution, std::optional<double> length_m) {
   ScenarioSpec s;
   s.scenario = scenario;
   const std::string type = berm == "tri" ? "Tri" : berm == "tra1" ? "Tra1" : berm == "tra2" ? "Tra2" : "";
   if (type.empty()) throw std::invalid_argument("scenario: unknown berm '" + berm + "' (tri, tra1, tra2)");
   const double psd_scale = resolutionPsdScale(resolution);
-  s.berm = bermGeometry(type, height_m, length_m > 0.0 ? length_m : scenarioFacts(scenario).default_length_m);
+  s.berm = bermGeometry(type, height_m, length_m.value_or(scenarioFacts(scenario).default_length_m));
   s.speed_kmh = speed_kmh;
   s.resolution = resolution;
   s.psd_scale = psd_scale;

@@ -65,9 +65,11 @@ void validateSpec(const SweepSpec& s) {
     if (!knownBerm(b)) throw std::invalid_argument("sweep: unknown berm '" + b + "' (tri, tra1, tra2)");
   if (s.heights.empty()) throw std::invalid_argument("sweep: no heights");
   for (double h : s.heights)
-    if (!(h > 0.0 && h <= 10.0)) throw std::invalid_argument("sweep: heights must be in (0, 10] m, got " + fmt(h));
+    if (!inRange(RunParam::height, h))
+      throw std::invalid_argument("sweep: heights must be in " + rangeText(RunParam::height) + ", got " + fmt(h));
   for (double v : s.speeds)
-    if (!(v > 0.0 && v <= 200.0)) throw std::invalid_argument("sweep: speeds must be in (0, 200] km/h, got " + fmt(v));
+    if (!inRange(RunParam::speed_kmh, v))
+      throw std::invalid_argument("sweep: speeds must be in " + rangeText(RunParam::speed_kmh) + ", got " + fmt(v));
   if (!(s.speed_step_kmh > 0.0 && s.speed_step_kmh <= 100.0))
     throw std::invalid_argument("sweep: the speed step must be in (0, 100] km/h");
   for (double a : s.s3_angles)
@@ -77,11 +79,13 @@ void validateSpec(const SweepSpec& s) {
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument("sweep: the resolution must be " + resolutionNames() + ", got '" + s.resolution + "'");
   }
-  if (!(s.length_m <= 0.0 || (s.length_m >= 5.0 && s.length_m <= 200.0)))
-    throw std::invalid_argument("sweep: the berm length must be in [5, 200] m");
-  if (!(s.max_time_s > 0.0 && s.max_time_s <= 600.0)) throw std::invalid_argument("sweep: the time limit must be in (0, 600] s");
+  if (!(s.length_m <= 0.0 || inRange(RunParam::length, s.length_m)))
+    throw std::invalid_argument("sweep: the berm length must be in " + rangeText(RunParam::length));
+  if (!inRange(RunParam::max_time, s.max_time_s))
+    throw std::invalid_argument("sweep: the time limit must be in " + rangeText(RunParam::max_time));
   if (s.jobs < 1 || s.jobs > 256) throw std::invalid_argument("sweep: jobs must be 1-256");
-  if (s.threads_per_run < 1 || s.threads_per_run > 256) throw std::invalid_argument("sweep: threads per run must be 1-256");
+  if (!inRange(RunParam::threads, s.threads_per_run))
+    throw std::invalid_argument("sweep: threads per run must be " + rangeText(RunParam::threads));
   if (s.seeds.empty()) throw std::invalid_argument("sweep: no seeds");
   if (s.seeds.size() > 1000) throw std::invalid_argument("sweep: at most 1000 seeds");
   for (std::size_t i = 0; i < s.seeds.size(); ++i)

@@ -75,10 +75,10 @@ expect 2 "--berm-file: cannot open 'missing.berm'" -- run --berm-file missing.be
 expect 2 "--berm must be tri, tra1 or tra2" -- run --berm tra3 --out r
 expect 2 "not a number" -- run --speed-kmh fast --out r
 expect 2 "unknown option" -- run --sped-kmh 20 --out r
-expect 2 "--h must be in \[1e-5, 1e-2\] s" -- run --h 0.05 --out r
-expect 2 "--h must be in \[1e-5, 1e-2\] s" -- run --h 0 --out r
-expect 2 "--iterations must be an integer in 1-10000" -- run --iterations 0 --out r
-expect 2 "--iterations must be an integer in 1-10000" -- run --iterations 2.5 --out r
+expect 2 "--h must be in \[1e-5, 0.01\] s" -- run --h 0.05 --out r
+expect 2 "--h must be in \[1e-5, 0.01\] s" -- run --h 0 --out r
+expect 2 "--iterations must be an integer in \[1, 10000\]" -- run --iterations 0 --out r
+expect 2 "--iterations must be an integer in \[1, 10000\]" -- run --iterations 2.5 --out r
 expect 2 "unknown scenario 'S5'" -- sweep --scenarios S5 --out s
 expect 2 "heights must be in (0, 10]" -- sweep --heights 2,-3 --out s
 expect 2 "speeds must be in (0, 200]" -- sweep --speeds 10,250 --out s

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,10 +30,10 @@ struct CriteriaLines {
 };
 
 /// The lines of `geometry` (a triangle when top_width == 0) for `scenario`.
-/// A finite `c1_override` replaces the C1 line. Throws std::invalid_argument
-/// for a bad geometry.
+/// A `c1_override` that is set replaces the C1 line. Throws
+/// std::invalid_argument for a bad geometry.
 CriteriaLines criteriaLines(const BermGeometry& geometry, Scenario scenario,
-                            double c1_override = std::numeric_limits<double>::infinity());
+                            std::optional<double> c1_override = std::nullopt);
 
 /// One output sample of a wheel: time, centre in the berm frame, and whether
 /// its tyre touches a berm particle.

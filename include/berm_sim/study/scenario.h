@@ -37,49 +37,53 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "berm_sim/assets/robot_model.h"
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/criteria.h"
+#include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/scenario_table.h"
 
 namespace berm_sim {
 
+/// The defaults of the run parameters are the table's (run_parameters.h);
+/// unset is std::nullopt.
 struct ScenarioSpec {
   Scenario scenario = Scenario::S2;
   BermGeometry berm;              // type, H, B, L (batter 40 deg)
-  double speed_kmh = 20.0;        // approach (travel) speed
-  double angle_deg = std::numeric_limits<double>::quiet_NaN();  // beta; NaN: the scenario's default_angle_deg
-  double skid_ratio = 0.5;        // S4
-  std::string load_state = "loaded";
-  std::string resolution = "coarse";  // recorded; the PSD below is what is used
+  double speed_kmh = runDefault(RunParam::speed_kmh);  // approach (travel) speed
+  std::optional<double> angle_deg;  // beta; unset: the scenario's default_angle_deg
+  double skid_ratio = runDefault(RunParam::skid_ratio);  // S4
+  std::string load_state = runDefaultText(RunParam::load);
+  std::string resolution = runDefaultText(RunParam::resolution);  // recorded; the PSD below is what is used
   Psd psd;                        // berm PSD (already scaled) when generating
   double psd_scale = 1.0;         // recorded
   std::string berm_file;          // a saved berm to load instead of generating
   std::string save_berm_file;     // when generating: save the berm here (berm file)
   std::string materials_file;     // empty: config/materials.yaml
   std::string truck_config;       // empty: config/truck.yaml
-  double c1_override = std::numeric_limits<double>::infinity();
-  double clearance_m = 0.5;
+  std::optional<double> c1_override;  // unset: the geometry's C1 line (criteriaLines)
+  double clearance_m = runDefault(RunParam::clearance);
   double presettle_s = 2.0;
-  double max_time_s = 20.0;
+  double max_time_s = runDefault(RunParam::max_time);
   double stop_speed_m_s = 0.1;
   double stop_hold_s = 0.5;
   double output_dt_s = 0.01;
   /// Particle sleeping (World::Settings::sleep_speed [m/s]) outside the
   /// truck's bounds grown by wake_margin_m on every side; 0: off.
-  double sleep_speed = 0.0;
-  double wake_margin_m = 3.0;
+  double sleep_speed = runDefault(RunParam::sleep_speed);
+  double wake_margin_m = runDefault(RunParam::wake_margin);
   /// World::Settings::impact_holds_compliant: the tyre locks and struts
   /// held at velocity level in the impact stage (true) or left out (false).
   bool impact_holds_compliant = false;
-  double h = 1e-3;
-  int iterations = 100;
+  double h = runDefault(RunParam::h);
+  int iterations = static_cast<int>(runDefault(RunParam::iterations));
   double tolerance = 1e-4;
-  std::uint64_t seed = 1;
-  int threads = 1;
+  std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
+  int threads = static_cast<int>(runDefault(RunParam::threads));
   bool adaptive_threads = true;  // World::Settings::adaptive_threads
   /// Called every output sample: simulated time [s], chassis speed [m/s],
   /// largest wheel x [m].
@@ -187,14 +191,15 @@ std::string resolutionLabel(double psd_scale);
 
 /// The spec of a study run (`berm_sim run`, `berm_sim sweep`): berm "tri",
 /// "tra1" or "tra2" (Table 8: top width 0, 1, 2 m, batter 40 deg), length
-/// length_m or, for length_m <= 0, the scenario's default_length_m (30 m
+/// length_m or, unset, the scenario's default_length_m (30 m
 /// for S1/S2, 60 m for S3/S4);
 /// resolution a preset of kResolutionPresets (the study's PSD,
 /// config/psd/waste_rock.yaml, scaled by its psd_scale). The other fields keep
 /// their defaults. Throws std::invalid_argument for an unknown berm or
 /// resolution, AssetError if the PSD file is bad.
 ScenarioSpec studyScenarioSpec(Scenario scenario, const std::string& berm, double height_m,
-                               double speed_kmh, const std::string& resolution, double length_m = 0.0);
+                               double speed_kmh, const std::string& resolution,
+                               std::optional<double> length_m = std::nullopt);
 
 /// Generates the spec's berm (mould fill and relaxation, berm.h, at the spec's
 /// PSD, seed and threads) and saves it as a berm file, atomically; a run with
