@@ -16,6 +16,7 @@
 #include "berm_sim/assets/asset_error.h"
 #include "berm_sim/assets/output_files.h"
 #include "berm_sim/study/package_files.h"
+#include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/sweep.h"
 #include "berm_sim/study/sweep_slurm.h"
 #include "cli.h"
@@ -150,6 +151,26 @@ double wholeNumber(const std::string& opt, const std::string& v, double lo, doub
   return x;
 }
 
+/// An option that `berm_sim run` shares, checked by its row of the run
+/// parameters' table (run_parameters.h) as run checks it.
+double shared(RunParam p, double v) {
+  try {
+    checkRunParam(p, v, Spelling::Cli);
+  } catch (const std::invalid_argument& e) {
+    usageError(e.what());
+  }
+  return v;
+}
+
+std::string shared(RunParam p, const std::string& v) {
+  try {
+    checkRunChoice(p, v, Spelling::Cli);
+  } catch (const std::invalid_argument& e) {
+    usageError(e.what());
+  }
+  return v;
+}
+
 void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
   std::string n = name;
   std::replace(n.begin(), n.end(), '_', '-');
@@ -177,15 +198,16 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
   else if (n == "speeds") s.speeds = speedList(v);
   else if (n == "speed-step") s.speed_step_kmh = cli::parseNumber(opt, v, kSweepUsage);
   else if (n == "angles") s.s3_angles = numberList(opt, v);
-  else if (n == "resolution") s.resolution = v;
-  else if (n == "length") s.length_m = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "resolution") s.resolution = shared(RunParam::resolution, v);
+  else if (n == "length") s.length_m = shared(RunParam::length, cli::parseNumber(opt, v, kSweepUsage));
   else if (n == "seed" || n == "seeds") s.seeds = seedList(opt, v);
-  else if (n == "max-time") s.max_time_s = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "max-time") s.max_time_s = shared(RunParam::max_time, cli::parseNumber(opt, v, kSweepUsage));
   else if (n == "jobs") {
     s.jobs = static_cast<int>(wholeNumber(opt, v, 1, 256));
     o.jobs_set = true;
-  } else if (n == "threads") s.threads_per_run = static_cast<int>(wholeNumber(opt, v, 1, 256));
-  else if (n == "all-speeds") s.all_speeds = flag();
+  } else if (n == "threads") {
+    s.threads_per_run = static_cast<int>(shared(RunParam::threads, cli::parseNumber(opt, v, kSweepUsage)));
+  } else if (n == "all-speeds") s.all_speeds = flag();
   else if (n == "retry-failed") s.retry_failed = flag();
   else if (n == "out") s.out_dir = v;
   else if (n == "no-charts") o.no_charts = flag();
