@@ -48,11 +48,17 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
   pnh.param<std::string>("berm", p.berm, p.berm);
   pnh.param<std::string>("resolution", p.resolution, p.resolution);
   pnh.param<std::string>("load", p.load, p.load);
+  // Unset as the parameters spell it (-1, 0), std::nullopt here.
+  auto unsettable = [&](RunParam id, std::optional<double>& v) {
+    double wire = toNodeValue(id, v);
+    pnh.param(runParameter(id).name, wire, wire);
+    v = fromNodeValue(id, wire);
+  };
   pnh.param("height", p.height, p.height);
-  pnh.param("top_width", p.top_width, p.top_width);
+  unsettable(RunParam::top_width, p.top_width);
   pnh.param("speed_kmh", p.speed_kmh, p.speed_kmh);
-  pnh.param("angle_deg", p.angle_deg, p.angle_deg);
-  pnh.param("length", p.length, p.length);
+  unsettable(RunParam::angle_deg, p.angle_deg);
+  unsettable(RunParam::length, p.length);
   pnh.param<std::string>("berm_file", p.berm_file, p.berm_file);
   pnh.param("max_time", p.max_time, p.max_time);
   pnh.param("max_sim_time_s", p.max_sim_time_s, p.max_sim_time_s);
@@ -62,7 +68,7 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
   pnh.param("threads", p.threads, p.threads);
   int seed = static_cast<int>(p.seed);
   pnh.param("seed", seed, seed);
-  require(seed >= 0, "~seed must be >= 0");
+  checkRunParam(RunParam::seed, seed, Spelling::Node);
   p.seed = static_cast<std::uint64_t>(seed);
   pnh.param("output_rate", p.output_rate, p.output_rate);
   pnh.param("particles_rate", p.particles_rate, p.particles_rate);
@@ -86,35 +92,38 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
   return p;
 }
 
+/// The run parameters of the table the node takes, by its checks.
+void checkRunParameters(const NodeParams& p) {
+  const Spelling n = Spelling::Node;
+  checkRunChoice(RunParam::scenario, p.scenario, n);
+  checkRunChoice(RunParam::berm, p.berm, n);
+  checkRunParam(RunParam::height, p.height, n);
+  checkRunParam(RunParam::top_width, p.top_width, n);
+  checkRunParam(RunParam::speed_kmh, p.speed_kmh, n);
+  checkRunParam(RunParam::angle_deg, p.angle_deg, n);
+  checkRunParam(RunParam::length, p.length, n);
+  checkRunChoice(RunParam::resolution, p.resolution, n);
+  checkRunChoice(RunParam::load, p.load, n);
+  checkRunParam(RunParam::max_time, p.max_time, n);
+  checkRunParam(RunParam::h, p.h, n);
+  checkRunParam(RunParam::iterations, p.iterations, n);
+  checkRunParam(RunParam::threads, p.threads, n);
+  checkRunParam(RunParam::seed, static_cast<double>(p.seed), n);
+  if (!p.berm_file.empty()) checkInputFile(RunParam::berm_file, p.berm_file, n);
+}
+
 void validateNodeParams(const NodeParams& p) {
-  require(std::isfinite(p.height) && std::isfinite(p.speed_kmh) && std::isfinite(p.angle_deg) &&
-              std::isfinite(p.top_width) && std::isfinite(p.length) && std::isfinite(p.max_time) && std::isfinite(p.h),
-          "numbers must be finite (height, top_width, speed_kmh, angle_deg, length, max_time, h)");
-  require(isScenarioName(p.scenario, true),
-          "~scenario must be S1, S2, S3 or S4, got '" + p.scenario + "'");
-  require(p.berm == "tri" || p.berm == "tra1" || p.berm == "tra2", "~berm must be tri, tra1 or tra2, got '" + p.berm + "'");
-  require(p.height > 0.0 && p.height <= 10.0, "~height must be in (0, 10] m");
-  require(p.top_width < 0.0 || p.top_width <= 20.0, "~top_width must be at most 20 m (negative: the geometry's)");
-  require(p.speed_kmh > 0.0 && p.speed_kmh <= 200.0, "~speed_kmh must be in (0, 200] km/h");
-  require(p.angle_deg < 0.0 || p.angle_deg <= 90.0, "~angle_deg must be in [0, 90] deg (negative: the scenario's)");
-  require(p.length == 0.0 || (p.length >= 5.0 && p.length <= 200.0), "~length must be 0 (default) or in [5, 200] m");
-  require(std::any_of(std::begin(kResolutionPresets), std::end(kResolutionPresets),
-                      [&](const ResolutionPreset& r) { return p.resolution == r.name; }),
-          "~resolution must be " + resolutionNames() + ", got '" + p.resolution + "'");
-  require(p.load == "loaded" || p.load == "empty", "~load must be loaded or empty");
-  require(p.max_sim_time_s > 0.0 && p.max_sim_time_s <= 600.0, "~max_sim_time_s must be in (0, 600] s");
+  checkRunParameters(p);
+  // The bound of the bound: max_time's range.
+  require(inRange(RunParam::max_time, p.max_sim_time_s), "~max_sim_time_s must be in " + rangeText(RunParam::max_time));
   require(p.max_particles >= 1, "~max_particles must be at least 1");
   char bound[96];
   std::snprintf(bound, sizeof bound, "~max_time must be in (0, %g] s (~max_sim_time_s)", p.max_sim_time_s);
-  require(p.max_time > 0.0 && p.max_time <= p.max_sim_time_s, bound);
-  require(p.h > 0.0 && p.h <= 0.01, "~h must be in (0, 0.01] s");
-  require(p.iterations >= 1 && p.iterations <= 10000, "~iterations must be in [1, 10000]");
-  require(p.threads >= 1 && p.threads <= 256, "~threads must be in [1, 256]");
+  require(p.max_time <= p.max_sim_time_s, bound);
   require(p.output_rate > 0.0 && p.output_rate <= 1000.0, "~output_rate must be in (0, 1000] Hz");
   require(p.particles_rate > 0.0 && p.particles_rate <= 100.0, "~particles_rate must be in (0, 100] Hz");
   require(p.record_particle_decimation >= 1, "~record_particle_decimation must be at least 1");
   require(p.diagnostic_period >= 0.1 && p.diagnostic_period <= 60.0, "~diagnostic_period must be in [0.1, 60] s");
-  if (!p.berm_file.empty()) require(fileExists(p.berm_file), "~berm_file: no such file '" + p.berm_file + "'");
   validateFrames(p.frames);
   try {
     validate(renderOptions(p));
@@ -130,10 +139,10 @@ NodeParams mergeGoal(const NodeParams& base, const berm_sim::RunScenarioGoal& g)
   if (!g.resolution.empty()) p.resolution = g.resolution;
   if (!g.load.empty()) p.load = g.load;
   if (g.has_height) p.height = g.height;
-  if (g.has_top_width) p.top_width = g.top_width;
+  if (g.has_top_width) p.top_width = fromNodeValue(RunParam::top_width, g.top_width);
   if (g.has_speed_kmh) p.speed_kmh = g.speed_kmh;
-  if (g.has_angle_deg) p.angle_deg = g.angle_deg;
-  if (g.has_length) p.length = g.length;
+  if (g.has_angle_deg) p.angle_deg = fromNodeValue(RunParam::angle_deg, g.angle_deg);
+  if (g.has_length) p.length = fromNodeValue(RunParam::length, g.length);
   if (g.has_max_time) p.max_time = g.max_time;
   if (g.has_seed) p.seed = g.seed;
   if (g.has_berm_file) p.berm_file = g.berm_file;
@@ -156,12 +165,12 @@ NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenar
   if (!r.scenario.empty()) p.scenario = r.scenario;
   if (!r.berm.empty()) p.berm = r.berm;
   if (r.height != 0.0) p.height = r.height;
-  if (r.top_width != 0.0) p.top_width = r.top_width;
+  if (r.top_width != 0.0) p.top_width = fromNodeValue(RunParam::top_width, r.top_width);
   if (r.speed_kmh != 0.0) p.speed_kmh = r.speed_kmh;
-  if (r.angle_deg != 0.0) p.angle_deg = r.angle_deg;
+  if (r.angle_deg != 0.0) p.angle_deg = fromNodeValue(RunParam::angle_deg, r.angle_deg);
   if (!r.resolution.empty()) p.resolution = r.resolution;
   if (!r.berm_file.empty()) p.berm_file = r.berm_file;
-  if (r.length != 0.0) p.length = r.length;
+  if (r.length != 0.0) p.length = r.length;  // 0 keeps the node's: unset cannot be asked
   if (r.max_time != 0.0) p.max_time = r.max_time;
   p.bag.clear();
   validateNodeParams(p);
@@ -171,8 +180,8 @@ NodeParams mergeServiceRequest(const NodeParams& base, const berm_sim::RunScenar
 
 ScenarioSpec specFromParams(const NodeParams& p) {
   ScenarioSpec s = studyScenarioSpec(parseScenario(p.scenario), p.berm, p.height, p.speed_kmh, p.resolution, p.length);
-  if (p.top_width >= 0.0) s.berm.top_width = p.top_width;
-  if (p.angle_deg >= 0.0) s.angle_deg = p.angle_deg;
+  if (p.top_width) s.berm.top_width = *p.top_width;
+  s.angle_deg = p.angle_deg;
   s.load_state = p.load;
   s.max_time_s = p.max_time;
   s.h = p.h;

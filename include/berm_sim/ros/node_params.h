@@ -6,6 +6,7 @@
 #include <ros/ros.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,21 +14,28 @@
 #include "berm_sim/RunScenarioGoal.h"
 #include "berm_sim/render/run_frames.h"
 #include "berm_sim/ros/ros_convert.h"
+#include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/scenario.h"
 
 namespace berm_sim {
 
-/// The node's parameters (private namespace ~), with their defaults.
+/// The node's parameters (private namespace ~), with their defaults: the
+/// run parameters' from their table (run_parameters.h, nodeDefault), unset
+/// as std::nullopt (the parameters and requests spell it -1 or 0:
+/// fromNodeValue).
 struct NodeParams {
-  std::string scenario = "S2", berm = "tri", resolution = "coarse", load = "loaded";
-  double height = 2.0, top_width = -1.0, speed_kmh = 30.0, angle_deg = -1.0, length = 0.0;
+  std::string scenario = runDefaultText(RunParam::scenario), berm = runDefaultText(RunParam::berm),
+              resolution = runDefaultText(RunParam::resolution), load = runDefaultText(RunParam::load);
+  double height = nodeDefault(RunParam::height), speed_kmh = nodeDefault(RunParam::speed_kmh);
+  std::optional<double> top_width, angle_deg, length;  // unset: the geometry's, the scenario's
   std::string berm_file;
-  double max_time = 20.0, h = 1e-3;
+  double max_time = nodeDefault(RunParam::max_time), h = nodeDefault(RunParam::h);
   // Bounds on every run, a goal's or ~run_scenario request's included (docs/security.md):
   double max_sim_time_s = 600.0;  // ~max_time and a request's max_time at most [s]
   int max_particles = 1000000;    // a berm file's count, or a generated berm's estimate, at most
-  int iterations = 100, threads = 1;
-  std::uint64_t seed = 1;
+  int iterations = static_cast<int>(nodeDefault(RunParam::iterations));
+  int threads = static_cast<int>(nodeDefault(RunParam::threads));
+  std::uint64_t seed = static_cast<std::uint64_t>(nodeDefault(RunParam::seed));
   double output_rate = 100.0;    // /tf, /joint_states, ~odom, ~wheel_states, ~solver_stats [Hz of sim time]
   double particles_rate = 5.0;   // ~particles [Hz of sim time], only while subscribed
   bool real_time = false;        // throttle to real time
@@ -49,8 +57,8 @@ struct NodeParams {
 /// Reads every parameter from `pnh` (absent: the default). Throws
 /// std::invalid_argument naming a parameter of the wrong kind (~seed < 0).
 NodeParams readNodeParams(const ros::NodeHandle& pnh);
-/// Checks the parameters a run is built from; the message names the
-/// parameter (std::invalid_argument).
+/// Checks the parameters a run is built from (the run parameters by their
+/// table's checks); the message names the parameter (std::invalid_argument).
 void validateNodeParams(const NodeParams& p);
 /// `base` with the goal's set fields (docs/ros.md: each field has an
 /// explicit "unset"); checked (std::invalid_argument naming the field), the
