@@ -136,7 +136,7 @@ endif()
 
 if(NOT BERM_SIM_CORE_ONLY)
   add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
-    src/programs/validation_report.cpp)
+    src/programs/help_params_command.cpp src/programs/validation_report.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_render)
 endif()
 
@@ -334,6 +334,10 @@ if(BERM_SIM_TESTING)
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
     set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
+    # The docs' tables of the run parameters and the launch defaults are their table's (issue #31).
+    add_test(NAME docs.run_parameters
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/param_docs.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(docs.run_parameters PROPERTIES TIMEOUT 60)
     # A sweep as Slurm job arrays on a single-node Slurm the test starts itself.
     add_test(NAME cluster.slurm_sweep
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cluster/slurm_sweep.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})

@@ -46,6 +46,7 @@ const char* kUsage =
     "       berm_sim sweep [options]    (speed sweeps, critical velocities, design charts;\n"
     "                                    berm_sim sweep --help)\n"
     "       berm_sim sweep-task LIST [I]  (one array task of a Slurm sweep; --help)\n"
+    "       berm_sim help-params [--markdown cli|ros]  (the run parameters' table; --help)\n"
     "\n"
     "Validations (default: the four truck validations; the rock ones are named):\n"
     "  truck-static   static weight distribution on flat terrain, empty and loaded\n"
@@ -693,6 +694,7 @@ int main(int argc, char** argv) {
     if (cmd == "run") return runCommand(argc, argv);
     if (cmd == "sweep") return sweepCommand(argc, argv);
     if (cmd == "sweep-task") return sweepTaskCommand(argc, argv);
+    if (cmd == "help-params") return helpParamsCommand(argc, argv);
 #ifdef BERM_SIM_WITH_ROSBAG
     if (cmd == "render-bag") return renderBagCommand(argc, argv);
 #else
@@ -702,7 +704,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    usageError("unknown command '" + cmd + "' (validate, run, sweep, sweep-task, render-bag)");
+    usageError("unknown command '" + cmd + "' (validate, run, sweep, sweep-task, render-bag, help-params)");
   } catch (const berm_sim::AssetError& e) {
     std::fprintf(stderr, "berm_sim: %s\n", e.what());
     return 3;

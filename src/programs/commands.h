@@ -21,6 +21,9 @@ int sweepCommand(int argc, char** argv);
 /// `berm_sim sweep-task LIST [INDEX]`: one array task of a Slurm sweep (sweep_command.cpp).
 int sweepTaskCommand(int argc, char** argv);
 
+/// `berm_sim help-params ...`: the run parameters' table for the docs (help_params_command.cpp).
+int helpParamsCommand(int argc, char** argv);
+
 /// `berm_sim render-bag ...`: frames from a bag the node recorded (render_bag_command.cpp; catkin builds only).
 int renderBagCommand(int argc, char** argv);
 

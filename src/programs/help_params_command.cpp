@@ -1,0 +1,58 @@
+// `berm_sim help-params`: the run parameters' table (run_parameters.h) as
+// the docs and the tests read it.
+#include <cstdio>
+#include <string>
+
+#include "berm_sim/study/run_parameters.h"
+#include "cli.h"
+#include "commands.h"
+
+namespace berm_sim {
+
+namespace {
+
+const char* kHelpParamsUsage =
+    "usage: berm_sim help-params [--markdown cli|ros | --node-defaults]\n"
+    "\n"
+    "The run parameters' table (include/berm_sim/study/run_parameters.h), the one\n"
+    "statement of every parameter berm_sim run, berm_sim sweep and berm_sim_node take.\n"
+    "  (no option)        run's option lines, as berm_sim run --help lists them\n"
+    "  --markdown cli     the table of docs/cli.md (run and sweep options)\n"
+    "  --markdown ros     the table of docs/ros.md (the node's parameters)\n"
+    "  --node-defaults    per node parameter: name, its default as the node spells it\n"
+    "                     (-1 or 0 for unset), and where the launch sets it (launch arg\n"
+    "                     or config/berm_sim_node.yaml); for the docs test\n"
+    "  -h, --help         this text\n";
+
+std::string nodeDefaultWire(const RunParameter& r) {
+  if (r.kind == ParamKind::Choice || r.kind == ParamKind::Path) return r.text;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", r.unset_doc ? toNodeValue(r.id, std::nullopt) : nodeDefault(r.id));
+  return buf;
+}
+
+}  // namespace
+
+int helpParamsCommand(int argc, char** argv) {
+  std::string markdown;
+  bool node_defaults = false;
+  if (!cli::parseOptions(argc, argv, kHelpParamsUsage, {"node-defaults"}, [&](const std::string& n, const std::string& v) {
+        if (n == "markdown" && (v == "cli" || v == "ros")) markdown = v;
+        else if (n == "markdown") cli::usageError("--markdown must be cli or ros, got '" + v + "'", kHelpParamsUsage);
+        else if (n == "node-defaults" || n == "node_defaults") node_defaults = cli::parseBool(n, v, kHelpParamsUsage);
+        else cli::usageError("unknown option '--" + n + "'", kHelpParamsUsage);
+      }))
+    return 0;
+  if (node_defaults) {
+    for (const RunParameter& r : kRunParameters)
+      if (r.uses & kUseNode)
+        std::printf("%s\t%s\t%s\n", r.name, nodeDefaultWire(r).c_str(), (r.uses & kUseLaunchArg) ? "launch" : "yaml");
+  } else if (!markdown.empty()) {
+    std::fputs(runParametersMarkdown(markdown == "cli" ? Spelling::Cli : Spelling::Node).c_str(), stdout);
+  } else {
+    std::fputs(runOptionsHelp().c_str(), stdout);
+  }
+  return 0;
+}
+
+}  // namespace berm_sim
