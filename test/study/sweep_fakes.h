@@ -92,7 +92,7 @@ ScenarioResult fakeResult(const ScenarioSpec& s) {
   r.top_width_m = s.berm.top_width;
   r.length_m = s.berm.length;
   r.speed_kmh = s.speed_kmh;
-  r.angle_deg = s.angle_deg;
+  r.angle_deg = s.angle_deg.value_or(scenarioFacts(s.scenario).default_angle_deg);  // as the run reports it
   r.resolution = s.resolution;
   r.particles = 1234;
   r.lines = criteriaLines(s.berm, s.scenario);
