@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <unistd.h>
 
@@ -145,18 +146,18 @@ TEST(Scenario, EachScenarioReleasesTheTruckAsSectionSixSays) {
   saveBermState(file, st);
   struct Case {
     const char* scenario;
-    double beta_deg;          // NaN: the scenario's default
+    std::optional<double> beta_deg;  // unset: the scenario's default
     double heading_deg;       // chassis x axis from the berm's x axis (toward the berm)
     double toward, along;     // velocity components / v: +x (toward the berm), +y (along it)
   };
-  const double nan = std::nan("");
+  const std::optional<double> unset;
   const double c30 = std::cos(30.0 * M_PI / 180.0), c10 = std::cos(10.0 * M_PI / 180.0);
   const Case cases[] = {
-      {"S1", nan, 180.0, 1.0, 0.0},   // reversing, beta 90: the rear faces the berm
-      {"S2", nan, 0.0, 1.0, 0.0},     // head-on
+      {"S1", unset, 180.0, 1.0, 0.0},   // reversing, beta 90: the rear faces the berm
+      {"S2", unset, 0.0, 1.0, 0.0},     // head-on
       {"S3", 30.0, 60.0, 0.5, c30},   // beta from the berm axis: sin(beta) toward it
       {"S3", 10.0, 80.0, std::sin(10.0 * M_PI / 180.0), c10},
-      {"S4", nan, 90.0, 0.5, std::sqrt(0.75)},  // body along the berm, skid ratio 0.5
+      {"S4", unset, 90.0, 0.5, std::sqrt(0.75)},  // body along the berm, skid ratio 0.5
   };
   const double v = 20.0 / 3.6;
   for (const Case& c : cases) {
