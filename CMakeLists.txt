@@ -145,7 +145,7 @@ endfunction()
 
 if(NOT BERM_SIM_CORE_ONLY)
   add_executable(berm_sim src/programs/berm_sim.cpp src/programs/run_command.cpp src/programs/sweep_command.cpp
-    src/programs/validation_report.cpp)
+    src/programs/help_params_command.cpp src/programs/validation_report.cpp)
   target_link_libraries(berm_sim PRIVATE berm_sim_render)
   berm_sim_wait_policy(berm_sim)
 endif()
@@ -342,6 +342,9 @@ if(BERM_SIM_TESTING)
       add_rostest_gtest(test_berm_sim_replay test/ros/replay.test test/ros/test_replay.cpp)
       target_link_libraries(test_berm_sim_replay berm_sim_ros ${catkin_LIBRARIES})
       add_dependencies(test_berm_sim_replay berm_sim_node)
+      # The node's parameters against the run parameters' table (no roscore).
+      berm_sim_add_gtest(test_ros_params test/ros/test_node_params.cpp)
+      target_link_libraries(test_ros_params PRIVATE berm_sim_ros)
       add_test(NAME ros.launch_nodes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/launch_nodes.sh)
       set_tests_properties(ros.launch_nodes PROPERTIES TIMEOUT 120)
     endif()
@@ -349,6 +352,10 @@ if(BERM_SIM_TESTING)
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
     add_test(NAME cli.wait_policy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/wait_policy.sh $<TARGET_FILE:berm_sim>)
     set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
+    # The docs' tables of the run parameters and the launch defaults are their table's (issue #31).
+    add_test(NAME docs.run_parameters
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/param_docs.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(docs.run_parameters PROPERTIES TIMEOUT 60)
     # A sweep as Slurm job arrays on a single-node Slurm the test starts itself.
     add_test(NAME cluster.slurm_sweep
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cluster/slurm_sweep.sh $<TARGET_FILE:berm_sim> ${CMAKE_CURRENT_SOURCE_DIR})
