@@ -86,7 +86,7 @@ const char* kUsage =
     "  --speed KMH    coast-down initial speed (default 50)\n"
     "  --duration S   coast-down duration (default 20)\n"
     "  --samples      coast-down: add the speed samples (every 0.1 s) as t_s, speed_m_s\n"
-    "  --seed N       berm-relax, tilt-box: sampling and insertion seed, an integer\n"
+    "  --seed N       berm-relax, tilt-box, back-analysis: sampling and insertion seed, an integer\n"
     "                 in [0, 9e15] (default 1)\n"
     "  --psd FILE     berm-relax, tilt-box, back-analysis: PSD file (default config/psd/waste_rock.yaml)\n"
     "  --psd-scale F  berm-relax, tilt-box, back-analysis: PSD scale factor, at most 4\n"
