@@ -53,6 +53,7 @@
 #include "berm_sim/assets/psd.h"
 #include "berm_sim/core/world.h"
 #include "berm_sim/study/mould_fill.h"
+#include "berm_sim/study/run_parameters.h"
 
 namespace berm_sim {
 
@@ -61,7 +62,7 @@ struct BermGeometry {
   std::string type;        // "Tri", "Tra1", "Tra2" (or any name)
   double height = 0.0;     // H [m]
   double top_width = 0.0;  // B [m], 0 for a triangle
-  double batter_deg = 40.0;  // mould batter alpha [deg]
+  double batter_deg = runDefault(RunParam::batter_deg);  // mould batter alpha [deg] (the run parameters' 40)
   double length = 0.0;     // L along y [m]
 
   /// W = B + 2 H / tan(alpha) [m].

@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "berm_sim/study/critical_velocity.h"
+#include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/scenario.h"
 
 namespace berm_sim {
@@ -55,8 +56,9 @@ struct SweepConfig {
   Scenario scenario = Scenario::S2;  // one of the study's (ScenarioFacts::in_study)
   double angle_deg = 90;   // beta
   std::string berm;        // tri, tra1, tra2
-  double height_m = 2.0;
-  std::uint64_t seed = 1;  // the berm's sampling seed (ScenarioSpec::seed)
+  double height_m = runDefault(RunParam::height);
+  /// The berm's sampling seed (ScenarioSpec::seed).
+  std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
   /// The configuration without the seed: "S2_tri_H2"; S3 adds the angle:
   /// "S3_b10_tra1_H3".
   std::string key() const;
@@ -89,6 +91,9 @@ SweepRunSummary runSummary(const ScenarioResult& r);
 /// sweepRunSeed). AssetError if it is not one.
 SweepRunSummary readRunSummary(const std::string& result_json);
 
+/// The options `berm_sim run` shares (resolution, length, seed, max_time,
+/// threads) default to their rows of the run parameters' table
+/// (run_parameters.h; test_run_parameters checks it).
 struct SweepSpec {
   std::vector<Scenario> scenarios{Scenario::S1, Scenario::S2, Scenario::S3, Scenario::S4};
   /// Berm geometries; empty: Table 9's (S1 tri; S2-S4 tri, tra1, tra2).
@@ -99,18 +104,18 @@ struct SweepSpec {
   std::vector<double> speeds;
   double speed_step_kmh = 5.0;
   std::vector<double> s3_angles{10.0, 30.0};  // beta of S3 [deg]
-  std::string resolution = "coarse";
-  double length_m = 0.0;  // berm length; <= 0: the scenario's default_length_m (30 m S1/S2, 60 m S3/S4)
+  std::string resolution = runDefaultText(RunParam::resolution);
+  double length_m = 0.0;  // berm length; <= 0: unset, the scenario's default_length_m (30 m S1/S2, 60 m S3/S4)
   /// The berm realisations: each configuration runs on the berm of each seed.
-  std::vector<std::uint64_t> seeds{1};
+  std::vector<std::uint64_t> seeds{static_cast<std::uint64_t>(runDefault(RunParam::seed))};
   /// The seed whose berm and run files carry no "_s<n>" in their names: 1,
   /// or the seed a folder made before seeds existed was swept with (its
   /// sweep.json's "seed"). claimSweepFolder and readSweepFolder set it from
   /// the folder; runSweep and submitSlurmSweep use the folder's.
   std::uint64_t unnamed_seed = 1;
-  double max_time_s = 20.0;
+  double max_time_s = runDefault(RunParam::max_time);
   int jobs = 1;             // runs at once
-  int threads_per_run = 1;  // solver threads of each run
+  int threads_per_run = static_cast<int>(runDefault(RunParam::threads));  // solver threads of each run
   bool all_speeds = false;  // run the speeds above a configuration's passing speed too
   bool retry_failed = false;  // run again the runs that failed before (error.txt)
   std::string out_dir;
