@@ -26,7 +26,7 @@ namespace berm_sim {
 
 namespace {
 
-const char* kSweepUsage =
+const char* kSweepUsageIntro =
     "usage: berm_sim sweep [options]\n"
     "\n"
     "Runs every configuration (scenario x angle x berm x height) at increasing\n"
@@ -43,15 +43,17 @@ const char* kSweepUsage =
     "  --speeds LIST      approach speeds in km/h, or FROM:TO:STEP (default Table 9:\n"
     "                     S1 5-30, S2-S4 10-70, in --speed-step steps)\n"
     "  --speed-step V     default range step (default 5 km/h)\n"
-    "  --angles LIST      S3 approach angles beta in deg (default 10,30)\n"
-    "  --resolution R     coarse (PSD x 2), medium (PSD x 1.4) or full (default coarse)\n"
-    "  --length M         berm length (default 30 m S1/S2, 60 m S3/S4)\n"
+    "  --angles LIST      S3 approach angles beta in deg (default 10,30)\n";
+// Then the run parameters' --resolution and --length (run_parameters.h).
+const char* kSweepUsageSeeds =
     "  --seeds LIST       berm realisations: sampling seeds, each configuration runs\n"
     "                     on the berm of each (default 1), integers in [0, 9e15];\n"
-    "                     --seed N is --seeds N\n"
-    "  --max-time S       simulated time limit of each run (default 20)\n"
-    "  --jobs N           runs at once (default: cores / threads)\n"
-    "  --threads N        solver threads of each run (default 1)\n"
+    "                     --seed N is --seeds N\n";
+// Then the run parameters' --seed and --max-time.
+const char* kSweepUsageJobs =
+    "  --jobs N           runs at once (default: cores / threads)\n";
+// Then the run parameters' --threads.
+const char* kSweepUsageRest =
     "  --all-speeds       also run the speeds above a configuration's passing speed\n"
     "  --retry-failed     run again the runs an earlier sweep recorded as failed\n"
     "  --out DIR          sweep folder (default sweeps/<resolution>)\n"
@@ -88,7 +90,17 @@ const char* kSweepUsage =
     "the end), 2 bad usage, 3 a rejected file, 4 (--collect) some runs are still\n"
     "queued or running, 5 sbatch or squeue failed.\n";
 
-[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, kSweepUsage); }
+/// The usage text: the lines of the options sweep shares with run (the rows
+/// of the run parameters' table with kUseSweep) come from the table.
+const char* sweepUsage() {
+  static const std::string text =
+      std::string(kSweepUsageIntro) + runOptionHelp(kUseSweep, RunParam::resolution) + runOptionHelp(kUseSweep, RunParam::length) +
+      kSweepUsageSeeds + runOptionHelp(kUseSweep, RunParam::seed) + runOptionHelp(kUseSweep, RunParam::max_time) + kSweepUsageJobs +
+      runOptionHelp(kUseSweep, RunParam::threads) + kSweepUsageRest;
+  return text.c_str();
+}
+
+[[noreturn]] void usageError(const std::string& msg) { cli::usageError(msg, sweepUsage()); }
 
 struct SweepOptions {
   SweepSpec spec;
@@ -116,7 +128,7 @@ std::vector<std::string> splitList(std::string text) {
 
 std::vector<double> numberList(const std::string& opt, const std::string& text) {
   std::vector<double> out;
-  for (const std::string& s : splitList(text)) out.push_back(cli::parseNumber(opt, s, kSweepUsage));
+  for (const std::string& s : splitList(text)) out.push_back(cli::parseNumber(opt, s, sweepUsage()));
   return out;
 }
 
@@ -125,7 +137,7 @@ std::vector<double> speedList(const std::string& text) {
   std::vector<double> p;
   std::stringstream ss(text);
   std::string item;
-  while (std::getline(ss, item, ':')) p.push_back(cli::parseNumber("--speeds", item, kSweepUsage));
+  while (std::getline(ss, item, ':')) p.push_back(cli::parseNumber("--speeds", item, sweepUsage()));
   if (p.size() != 3 || !(p[2] > 0.0) || !(p[1] >= p[0]))
     usageError("--speeds: FROM:TO:STEP needs FROM <= TO and STEP > 0, got '" + text + "'");
   if ((p[1] - p[0]) / p[2] > 1000) usageError("--speeds: more than 1000 speeds");
@@ -137,14 +149,14 @@ std::vector<double> speedList(const std::string& text) {
 std::vector<std::uint64_t> seedList(const std::string& opt, const std::string& text) {
   std::vector<std::uint64_t> out;
   for (const std::string& item : splitList(text)) {
-    out.push_back(cli::parseSeed(opt, item, kSweepUsage));
+    out.push_back(cli::parseSeed(opt, item, sweepUsage()));
   }
   if (opt == "--seed" && out.size() != 1) usageError("--seed takes one seed; several: --seeds LIST");
   return out;
 }
 
 double wholeNumber(const std::string& opt, const std::string& v, double lo, double hi) {
-  const double x = cli::parseNumber(opt, v, kSweepUsage);
+  const double x = cli::parseNumber(opt, v, sweepUsage());
   if (x < lo || x > hi || x != std::floor(x))
     usageError(opt + " must be a whole number in [" + std::to_string(static_cast<long>(lo)) + ", " +
                std::to_string(static_cast<long>(hi)) + "]");
@@ -176,7 +188,7 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
   std::replace(n.begin(), n.end(), '_', '-');
   SweepSpec& s = o.spec;
   const std::string opt = "--" + n;
-  auto flag = [&]() { return cli::parseBool(name, v, kSweepUsage); };
+  auto flag = [&]() { return cli::parseBool(name, v, sweepUsage()); };
   if (n == "scenarios") {
     s.scenarios.clear();
     for (std::string x : splitList(v)) {
@@ -196,24 +208,24 @@ void setOption(SweepOptions& o, const std::string& name, const std::string& v) {
     }
   } else if (n == "heights") s.heights = numberList(opt, v);
   else if (n == "speeds") s.speeds = speedList(v);
-  else if (n == "speed-step") s.speed_step_kmh = cli::parseNumber(opt, v, kSweepUsage);
+  else if (n == "speed-step") s.speed_step_kmh = cli::parseNumber(opt, v, sweepUsage());
   else if (n == "angles") s.s3_angles = numberList(opt, v);
   else if (n == "resolution") s.resolution = shared(RunParam::resolution, v);
-  else if (n == "length") s.length_m = shared(RunParam::length, cli::parseNumber(opt, v, kSweepUsage));
+  else if (n == "length") s.length_m = shared(RunParam::length, cli::parseNumber(opt, v, sweepUsage()));
   else if (n == "seed" || n == "seeds") s.seeds = seedList(opt, v);
-  else if (n == "max-time") s.max_time_s = shared(RunParam::max_time, cli::parseNumber(opt, v, kSweepUsage));
+  else if (n == "max-time") s.max_time_s = shared(RunParam::max_time, cli::parseNumber(opt, v, sweepUsage()));
   else if (n == "jobs") {
     s.jobs = static_cast<int>(wholeNumber(opt, v, 1, 256));
     o.jobs_set = true;
   } else if (n == "threads") {
-    s.threads_per_run = static_cast<int>(shared(RunParam::threads, cli::parseNumber(opt, v, kSweepUsage)));
+    s.threads_per_run = static_cast<int>(shared(RunParam::threads, cli::parseNumber(opt, v, sweepUsage())));
   } else if (n == "all-speeds") s.all_speeds = flag();
   else if (n == "retry-failed") s.retry_failed = flag();
   else if (n == "out") s.out_dir = v;
   else if (n == "no-charts") o.no_charts = flag();
   else if (n == "dry-run") o.dry_run = flag();
   else if (n == "progress-interval") {
-    o.progress_interval = cli::parseNumber(opt, v, kSweepUsage);
+    o.progress_interval = cli::parseNumber(opt, v, sweepUsage());
     if (!(o.progress_interval >= 1.0)) usageError("--progress-interval must be at least 1 s");
   } else if (n == "backend") {
     if (v != "local" && v != "slurm") usageError("--backend must be local or slurm, got '" + v + "'");
@@ -475,7 +487,7 @@ void announce(const SweepOptions& o, const std::vector<SweepConfig>& configs) {
 /// --collect) expanded into `configs`; the sweep folder is the caller's to
 /// check. False for --help.
 bool readOptions(int argc, char** argv, SweepOptions& o, std::vector<SweepConfig>& configs) {
-  if (!cli::parseOptions(argc, argv, kSweepUsage,
+  if (!cli::parseOptions(argc, argv, sweepUsage(),
                          {"all-speeds", "retry-failed", "no-charts", "dry-run", "collect", "wait"},
                          [&](const std::string& n, const std::string& v) { setOption(o, n, v); }))
     return false;
@@ -529,7 +541,7 @@ int sweepCommand(int argc, char** argv) {
   }
   // The sweep folder is checked before anything runs (a local dry run
   // writes nothing, so it is not made then).
-  if (!o.dry_run || o.backend == "slurm") cli::requireWritableFolder("--out", s.out_dir, kSweepUsage);
+  if (!o.dry_run || o.backend == "slurm") cli::requireWritableFolder("--out", s.out_dir, sweepUsage());
   announce(o, configs);
   if (o.dry_run) {
     if (o.backend != "slurm") return 0;

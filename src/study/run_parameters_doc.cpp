@@ -1,6 +1,7 @@
 // The texts derived from the run parameters' table (run_parameters.h):
-// `berm_sim run --help`'s option lines and the Markdown tables of
-// docs/cli.md and docs/ros.md.
+// the option lines of `berm_sim run --help` and `berm_sim sweep --help`, the
+// Markdown tables of docs/cli.md and docs/ros.md and the doc strings of
+// launch/scenario.launch's args.
 #include <string>
 #include <vector>
 
@@ -60,7 +61,7 @@ std::string keptRange(RunParam p) {
   return t;
 }
 
-std::string helpText(const RunParameter& r) {
+std::string helpText(const RunParameter& r, unsigned command) {
   std::string t = r.doc;
   switch (r.kind) {
     case ParamKind::Number: t += ", in " + keptRange(r.id); break;
@@ -73,7 +74,7 @@ std::string helpText(const RunParameter& r) {
   if (r.kind == ParamKind::Flag) t += "; default off";
   else if (r.unset_doc) t += std::string("; default ") + r.unset_doc;
   else t += "; default " + defaultText(r.id, Spelling::Cli);
-  if (*r.help_note) t += std::string("; ") + r.help_note;
+  if (*r.help_note && command == kUseRun) t += std::string("; ") + r.help_note;
   return t;
 }
 
@@ -99,16 +100,40 @@ std::string cell(const std::string& s) { return s.empty() ? "" : "`" + s + "`"; 
 
 }  // namespace
 
-std::string runOptionsHelp() {
+std::string runOptionHelp(unsigned command, RunParam p) {
+  const RunParameter& r = runParameter(p);
+  std::string opt = std::string("  ") + r.cli + (*r.metavar ? std::string(" ") + r.metavar : "");
+  if (opt.size() + 2 > kHelpIndent) opt += "  ";
+  else opt.resize(kHelpIndent, ' ');
+  return opt + wrap(helpText(r, command), opt.size());
+}
+
+std::string runOptionsHelp(unsigned command) {
   std::string out;
-  for (const RunParameter& r : kRunParameters) {
-    if (!(r.uses & kUseRun)) continue;
-    std::string opt = std::string("  ") + r.cli + (*r.metavar ? std::string(" ") + r.metavar : "");
-    if (opt.size() + 2 > kHelpIndent) opt += "  ";
-    else opt.resize(kHelpIndent, ' ');
-    out += opt + wrap(helpText(r), opt.size());
-  }
+  for (const RunParameter& r : kRunParameters)
+    if (r.uses & command) out += runOptionHelp(command, r.id);
   return out;
+}
+
+std::string launchArgDoc(RunParam p) {
+  const RunParameter& r = runParameter(p);
+  std::string t = r.doc;
+  switch (r.kind) {
+    case ParamKind::Number: t += ", in " + rangeText(p); break;
+    case ParamKind::Integer:
+    case ParamKind::Seed: t += ", an integer in " + rangeText(p); break;
+    case ParamKind::Choice: t += "; one of " + choiceNames(p, Spelling::Node); break;
+    case ParamKind::Path: t = "optional; " + t; break;
+    case ParamKind::Flag: break;
+  }
+  if (r.unset_doc) {
+    switch (r.node_unset) {
+      case NodeUnset::Negative: t += std::string("; negative: ") + r.unset_doc; break;
+      case NodeUnset::Zero: t += std::string("; 0: ") + r.unset_doc; break;
+      case NodeUnset::None: t += std::string("; empty (the default): ") + r.unset_doc; break;
+    }
+  }
+  return t;
 }
 
 std::string runParametersMarkdown(Spelling s) {

@@ -5,9 +5,12 @@
 // and the YAML key of --file), its command-line spelling, kind, default,
 // range, unit and doc; from the table come the CLI's option parsing and
 // range checks, `berm_sim run --help`'s option list, the node's defaults and
-// checks, ScenarioSpec's defaults and the parameter tables of docs/cli.md and
-// docs/ros.md (`berm_sim help-params --markdown cli|ros`, kept in step by the
-// test docs.run_parameters).
+// checks, ScenarioSpec's, SweepSpec's and BermGeometry::batter_deg's
+// defaults, `berm_sim sweep --help`'s lines of the options it shares, the
+// parameter tables of docs/cli.md and docs/ros.md (`berm_sim help-params
+// --markdown cli|ros`) and the doc strings of launch/scenario.launch's args
+// (`berm_sim help-params --launch-args`), kept in step by the test
+// docs.run_parameters.
 //
 // "Unset" (the scenario's, the geometry's default) is std::nullopt
 // everywhere in C++ (ScenarioSpec, the options and parameter structs). The
@@ -119,7 +122,7 @@ struct RunParameter {
   ChoiceSource choice_source = ChoiceSource::None;
   const char* choices = "";  // ChoiceSource::Literal
   const char* doc = "";      // one line
-  const char* help_note = "";  // appended in --help only
+  const char* help_note = "";  // appended in berm_sim run --help only
 };
 
 namespace run_param_rows {
@@ -340,8 +343,17 @@ double toNodeValue(RunParam p, const std::optional<double>& v);
 /// The default as the docs and --help state it: "2", "S2", "unset (the
 /// scenario's: ...)"; for the node its wire value ("-1: the geometry's ...").
 std::string defaultText(RunParam p, Spelling s);
-/// The option lines of `berm_sim run --help` for the rows `berm_sim run` takes.
-std::string runOptionsHelp();
+/// One option's lines in the --help of a command (kUseRun: berm_sim run,
+/// kUseSweep: berm_sim sweep): "  --height M         berm height H, in
+/// (0, 10] m; default 2" (wrapped at 84 columns; the help_note in run's only).
+std::string runOptionHelp(unsigned command, RunParam p);
+/// The option lines of the rows a command (kUseRun or kUseSweep) takes:
+/// all of `berm_sim run --help`'s; those `berm_sim sweep --help` shares.
+std::string runOptionsHelp(unsigned command = kUseRun);
+/// The doc string of the parameter's arg in launch/scenario.launch (a
+/// kUseLaunchArg row): its doc, range with unit or choices, and what the
+/// node's "unset" (negative, 0, empty) means.
+std::string launchArgDoc(RunParam p);
 /// The Markdown table of the parameters a caller takes (Spelling::Cli: run
 /// and sweep, docs/cli.md; Spelling::Node: the node, docs/ros.md).
 std::string runParametersMarkdown(Spelling s);
