@@ -2,19 +2,22 @@
   <!-- One scenario run in berm_sim_node (README.md "ROS node").
        roslaunch berm_sim scenario.launch scenario:=S2 berm:=tri height:=2 speed_kmh:=30
        roslaunch's arg listing (the ros-args option) puts an arg whose default is empty (berm_file, bag) under
-       "Required Arguments" (roslaunch's arg_dump treats "" as no default); both are optional. -->
-  <arg name="scenario" default="S2" doc="S1 (reversing), S2 (head-on), S3 (shallow angle), S4 (skidding)"/>
-  <arg name="berm" default="tri" doc="berm geometry: tri, tra1 or tra2 (Table 8)"/>
-  <arg name="height" default="2" doc="berm height H [m]"/>
-  <arg name="top_width" default="-1" doc="top width B [m]; negative: the geometry's (0, 1, 2 m)"/>
-  <arg name="length" default="0" doc="berm length [m]; 0: 30 m for S1/S2, 60 m for S3/S4"/>
-  <arg name="berm_file" default="" doc="optional, empty by default: a saved berm file to load instead of generating one"/>
-  <arg name="speed_kmh" default="30" doc="approach speed [km/h], at most 200"/>
-  <arg name="angle_deg" default="-1" doc="approach angle beta [deg]; negative: 90 for S1/S2, 30 for S3, 0 for S4"/>
-  <arg name="resolution" default="coarse" doc="coarse (PSD x 2, quick), medium (PSD x 1.4) or full (the study's PSD)"/>
-  <arg name="load" default="loaded" doc="truck load state: loaded or empty"/>
-  <arg name="max_time" default="20" doc="simulated time limit after the release [s]"/>
-  <arg name="threads" default="1" doc="solver threads"/>
+       "Required Arguments" (roslaunch's arg_dump treats "" as no default); both are optional.
+       The run parameters' args (scenario ... threads) are the lines that `berm_sim help-params` prints
+       with its option launch-args from the table of include/berm_sim/study/run_parameters.h (the test
+       docs.run_parameters checks them). -->
+  <arg name="scenario" default="S2" doc="the scenario: S1 reversing, S2 head-on, S3 shallow angle, S4 skidding; one of S1, S2, S3 or S4"/>
+  <arg name="berm" default="tri" doc="berm geometry (model.md Table 8); one of tri, tra1 or tra2"/>
+  <arg name="height" default="2" doc="berm height H, in (0, 10] m"/>
+  <arg name="top_width" default="-1" doc="berm top width B, in [0, 20] m; negative: the geometry's, 0, 1, 2 m for tri, tra1, tra2"/>
+  <arg name="length" default="0" doc="berm length, in [5, 200] m; 0: the scenario's, 30 m for S1/S2, 60 m for S3/S4"/>
+  <arg name="berm_file" default="" doc="optional; a saved berm (a regular file) to use instead of generating one; its geometry and PSD scale, so its resolution, win; empty (the default): none (the berm is generated)"/>
+  <arg name="speed_kmh" default="30" doc="approach speed, in (0, 200] km/h"/>
+  <arg name="angle_deg" default="-1" doc="approach angle beta between the berm's axis and the travel, in [0, 90] deg; negative: the scenario's, 90 for S1/S2, 30 for S3, 0 for S4"/>
+  <arg name="resolution" default="coarse" doc="the berm's PSD: the study's scaled by 2 for coarse (1/8 of the particles, quick), 1.4 for medium (about 1/3), 1 for full; one of coarse, medium or full"/>
+  <arg name="load" default="loaded" doc="the truck's load; one of loaded or empty"/>
+  <arg name="max_time" default="20" doc="simulated time limit after the release, in (0, 600] s"/>
+  <arg name="threads" default="1" doc="solver threads, an integer in [1, 256]"/>
   <arg name="real_time" default="false" doc="throttle the simulation to real time (for viewing)"/>
   <arg name="autostart" default="true" doc="start stepping at once (false: paused, see ~unpause, ~step)"/>
   <arg name="exit_when_done" default="false" doc="shut the node (and with it this launch) down when the run ends"/>
