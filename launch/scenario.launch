@@ -11,7 +11,7 @@
   <arg name="height" default="2" doc="berm height H, in (0, 10] m"/>
   <arg name="top_width" default="-1" doc="berm top width B, in [0, 20] m; negative: the geometry's, 0, 1, 2 m for tri, tra1, tra2"/>
   <arg name="length" default="0" doc="berm length, in [5, 200] m; 0: the scenario's, 30 m for S1/S2, 60 m for S3/S4"/>
-  <arg name="berm_file" default="" doc="optional; a saved berm (a regular file) to use instead of generating one; its geometry and PSD scale, so its resolution, win; empty (the default): none (the berm is generated)"/>
+  <arg name="berm_file" default="" doc="optional, empty by default: a saved berm (a regular file) to use instead of generating one; its geometry and PSD scale, so its resolution, win; empty: none (the berm is generated)"/>
   <arg name="speed_kmh" default="30" doc="approach speed, in (0, 200] km/h"/>
   <arg name="angle_deg" default="-1" doc="approach angle beta between the berm's axis and the travel, in [0, 90] deg; negative: the scenario's, 90 for S1/S2, 30 for S3, 0 for S4"/>
   <arg name="resolution" default="coarse" doc="the berm's PSD: the study's scaled by 2 for coarse (1/8 of the particles, quick), 1.4 for medium (about 1/3), 1 for full; one of coarse, medium or full"/>

@@ -123,14 +123,14 @@ std::string launchArgDoc(RunParam p) {
     case ParamKind::Integer:
     case ParamKind::Seed: t += ", an integer in " + rangeText(p); break;
     case ParamKind::Choice: t += "; one of " + choiceNames(p, Spelling::Node); break;
-    case ParamKind::Path: t = "optional; " + t; break;
+    case ParamKind::Path: t = "optional, empty by default: " + t; break;
     case ParamKind::Flag: break;
   }
   if (r.unset_doc) {
     switch (r.node_unset) {
       case NodeUnset::Negative: t += std::string("; negative: ") + r.unset_doc; break;
       case NodeUnset::Zero: t += std::string("; 0: ") + r.unset_doc; break;
-      case NodeUnset::None: t += std::string("; empty (the default): ") + r.unset_doc; break;
+      case NodeUnset::None: t += std::string("; empty: ") + r.unset_doc; break;
     }
   }
   return t;
