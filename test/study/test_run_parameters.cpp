@@ -1,8 +1,9 @@
 // The run parameters' table (run_parameters.h): every row's check accepts
 // its range's ends (closed ones) and refuses beyond them, with the message
 // naming the parameter as the caller spells it; choices; the defaults that
-// ScenarioSpec and the berm take from the table; the node's "unset"
-// spellings; the --help lines and the Markdown tables made from it.
+// ScenarioSpec, SweepSpec and the berm take from the table; the node's "unset"
+// spellings; the --help lines, the launch's arg docs and the Markdown
+// tables made from it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "berm_sim/study/berm.h"
 #include "berm_sim/study/run_parameters.h"
 #include "berm_sim/study/scenario.h"
+#include "berm_sim/study/sweep.h"
 
 using namespace berm_sim;
 
@@ -154,6 +156,32 @@ TEST(RunParameters, ScenarioSpecAndBermDefaultsAreTheTables) {
   EXPECT_EQ(runDefault(RunParam::iterations), 100.0);
 }
 
+TEST(RunParameters, SweepDefaultsAreTheTables) {
+  const SweepSpec s;
+  EXPECT_EQ(s.resolution, runDefaultText(RunParam::resolution));
+  EXPECT_EQ(s.max_time_s, runDefault(RunParam::max_time));
+  EXPECT_EQ(s.threads_per_run, runDefault(RunParam::threads));
+  ASSERT_EQ(s.seeds.size(), 1u);
+  EXPECT_EQ(static_cast<double>(s.seeds[0]), runDefault(RunParam::seed));
+  EXPECT_EQ(s.length_m, 0.0);  // unset: the scenario's
+  EXPECT_NE(runParameter(RunParam::length).unset_doc, nullptr);
+  const SweepConfig c;
+  EXPECT_EQ(c.height_m, runDefault(RunParam::height));
+  EXPECT_EQ(static_cast<double>(c.seed), runDefault(RunParam::seed));
+  // Every option sweep takes from the table is one SweepSpec has.
+  for (const RunParameter& r : kRunParameters)
+    if (r.uses & kUseSweep)
+      EXPECT_TRUE(r.id == RunParam::resolution || r.id == RunParam::length || r.id == RunParam::max_time ||
+                  r.id == RunParam::threads || r.id == RunParam::seed)
+          << r.name;
+  // The values the literals had (behaviour kept).
+  EXPECT_EQ(s.resolution, "coarse");
+  EXPECT_EQ(s.max_time_s, 20.0);
+  EXPECT_EQ(s.threads_per_run, 1);
+  EXPECT_EQ(s.seeds[0], 1u);
+  EXPECT_EQ(BermGeometry().batter_deg, 40.0);
+}
+
 TEST(RunParameters, OnlySpeedHasANodeDefaultOfItsOwn) {
   for (const RunParameter& r : kRunParameters) {
     if (!(r.uses & kUseNode) || !numeric(r)) continue;
@@ -223,4 +251,31 @@ TEST(RunParameters, MarkdownHasARowPerParameterOfTheCaller) {
   EXPECT_NE(ros.find("| `top_width` | launch arg | number | `-1`: the geometry's"), std::string::npos) << ros;
   EXPECT_NE(ros.find("| `speed_kmh` | launch arg | number | `30` |"), std::string::npos) << ros;
   EXPECT_NE(cli.find("| `--speed-kmh` | `speed_kmh` | number | `20` |"), std::string::npos) << cli;
+}
+
+TEST(RunParameters, SweepHelpHasTheSharedOptionsOnly) {
+  const std::string help = runOptionsHelp(kUseSweep);
+  for (const RunParameter& r : kRunParameters)
+    EXPECT_EQ(help.find(std::string("  ") + r.cli + " ") != std::string::npos, (r.uses & kUseSweep) != 0) << r.cli;
+  EXPECT_NE(help.find("  --threads N        solver threads, an integer in [1, 256]; default 1\n"),
+            std::string::npos)
+      << help;
+  // run's note on the presets points at run's RESOLUTION section.
+  EXPECT_EQ(help.find("RESOLUTION"), std::string::npos) << help;
+  EXPECT_NE(runOptionsHelp(kUseRun).find("RESOLUTION"), std::string::npos);
+}
+
+TEST(RunParameters, LaunchArgDocsStateRangeUnitAndUnset) {
+  for (const RunParameter& r : kRunParameters) {
+    if (!(r.uses & kUseLaunchArg)) continue;
+    const std::string doc = launchArgDoc(r.id);
+    EXPECT_NE(doc.find(r.doc), std::string::npos) << r.name;
+    if (numeric(r)) EXPECT_NE(doc.find(rangeText(r.id)), std::string::npos) << r.name;
+    if (r.unset_doc) EXPECT_NE(doc.find(r.unset_doc), std::string::npos) << r.name;
+  }
+  EXPECT_EQ(launchArgDoc(RunParam::height), "berm height H, in (0, 10] m");
+  EXPECT_EQ(launchArgDoc(RunParam::length),
+            "berm length, in [5, 200] m; 0: the scenario's, 30 m for S1/S2, 60 m for S3/S4");
+  EXPECT_EQ(launchArgDoc(RunParam::top_width),
+            "berm top width B, in [0, 20] m; negative: the geometry's, 0, 1, 2 m for tri, tra1, tra2");
 }
