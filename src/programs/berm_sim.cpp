@@ -374,8 +374,12 @@ bool printBackAnalysis(const Options& o, Emitted& emit) {
   s.max_time_s = 6.0;
   s.h = o.hOr(1e-3);
   if (o.iterations > 0) s.iterations = o.iterations;
-  std::fprintf(stderr, "berm_sim: back-analysis: reversing at 11.5 km/h into the 1.8 m trapezium (%g m long), PSD x %g\n",
-               s.berm.length, s.psd_scale);
+  if (s.berm_file.empty())
+    std::fprintf(stderr, "berm_sim: back-analysis: reversing at 11.5 km/h into the 1.8 m trapezium (%g m long), PSD x %g\n",
+                 s.berm.length, s.psd_scale);
+  else  // the berm file's length and PSD scale win (printed in the result)
+    std::fprintf(stderr, "berm_sim: back-analysis: reversing at 11.5 km/h into the 1.8 m trapezium of %s\n",
+                 s.berm_file.c_str());
   // The berm is generated first: at the full PSD that takes many minutes,
   // so its phases are printed as for berm-relax.
   FillProgressPrinter berm_printer("berm_sim: back-analysis: berm");
