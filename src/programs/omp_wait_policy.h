@@ -9,8 +9,8 @@
 // a shared cluster node) a spinning thread never sleeps, so the scheduler
 // does not favour it when its work arrives, and the thread it waits for
 // shares a core with the other process: each wait then lasts up to a time
-// slice. Beside one busy process, a 2-thread run took 2.7x as long as a
-// 1-thread run and 20 s instead of 6 s with passive waits
+// slice. Beside one busy process, a 2-thread run took 58.8 s against 22.1 s
+// on one thread; with passive waits it takes 18.7 s
 // (bench/README.md, "threads that sleep"). With OMP_WAIT_POLICY=passive a
 // waiting thread sleeps at once (futex); on an idle machine the run is as
 // fast.

@@ -27,6 +27,16 @@ check() {
   else echo "FAIL: '$env_kv' -> omp_wait_policy '$got', expected '$want'"; fail=1; fi
 }
 check "X_UNSET=1" passive
+# The profile's thread figures of that run: --threads 2 and a mean in [1, 2]
+# (the governor may drop to one thread on this tiny scene).
+if ! python3 - run_passive/result.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))["profile"]
+assert p["max_threads"] == 2, p
+assert 1.0 <= p["mean_threads"] <= 2.0, p
+print("ok: max_threads", p["max_threads"], "mean_threads", p["mean_threads"])
+PY
+then echo "FAIL: the profile's thread figures"; fail=1; fi
 check "OMP_WAIT_POLICY=active" active
 check "GOMP_SPINCOUNT=1000" "spincount 1000"
 exit $fail
