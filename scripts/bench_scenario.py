@@ -52,6 +52,7 @@ def main():
     ap.add_argument("--length", type=float, default=30.0)
     ap.add_argument("--max-time", type=float, default=20.0)
     ap.add_argument("--only", default="c,a,b")
+    ap.add_argument("--active-set", default=None, help="berm_sim's --active-set for (a) and (b)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     only = a.only.split(",")
@@ -62,6 +63,7 @@ def main():
     tri = os.path.join(a.out, "tri_H2_%s.berm" % tag)
     ba = os.path.join(a.out, "back_analysis_%s.berm" % tag)
     common = ["--psd-scale", "%g" % a.psd_scale, "--length", "%g" % a.length, "--threads", str(a.threads)]
+    active = [] if a.active_set is None else ["--active-set", a.active_set]
 
     if "c" in only or ("a" in only and not os.path.exists(tri)):
         out, rss = timed([a.berm_sim, "validate", "berm-relax", "--geometry", "Tri", "--height", "2", "--save", tri] + common,
@@ -76,7 +78,7 @@ def main():
 
     if "a" in only:
         out, rss = timed([a.berm_sim, "run", "--scenario", "S2", "--berm-file", tri, "--speed-kmh", "30", "--threads",
-                          str(a.threads), "--max-time", "%g" % a.max_time, "--json", "--out", os.path.join(a.out, "s2")],
+                          str(a.threads), "--max-time", "%g" % a.max_time, "--json", "--out", os.path.join(a.out, "s2")] + active,
                          os.path.join(a.out, "s2.log"))
         j = last_json(out)
         prof = j["profile"]
@@ -85,7 +87,8 @@ def main():
                           "mean_sweeps": j["mean_sweeps"], "max_residual_during_impact": j["max_residual_during_impact"],
                           "peak_rss_mb": rss, "stopped": j["stopped"], "passed_c1": j["passed_c1"],
                           "passed_c2": j["passed_c2"], "stop_position_m": j["max_wheel_pos_m"],
-                          "climb_m": j["max_climb_m"], "end_reason": j["end_reason"], "profile": prof,
+                          "climb_m": j["max_climb_m"], "end_reason": j["end_reason"], "active_set": j["active_set"],
+                          "profile": prof,
                           "threads": a.threads}), flush=True)
 
     if "b" in only:
@@ -93,7 +96,7 @@ def main():
             log("generating the back analysis' berm (not timed): " + ba)
             timed([a.berm_sim, "validate", "berm-relax", "--geometry", "BackAnalysis", "--save", ba] + common,
                   os.path.join(a.out, "berm_back_analysis.log"))
-        out, rss = timed([a.berm_sim, "validate", "back-analysis", "--berm-file", ba, "--threads", str(a.threads)],
+        out, rss = timed([a.berm_sim, "validate", "back-analysis", "--berm-file", ba, "--threads", str(a.threads)] + active,
                          os.path.join(a.out, "back_analysis.log"))
         j = last_json(out)
         print(json.dumps({"scene": "back_analysis_%s" % tag, "particles": j["particles"], "wall_s": j["wall_s"],
@@ -102,7 +105,8 @@ def main():
                           "max_residual_during_impact": j["max_residual_during_impact"], "peak_rss_mb": rss,
                           "stopped": j["stopped"], "climb_m_left": j["climb_m_left"],
                           "climb_m_right": j["climb_m_right"], "disp_m_left": j["disp_m_left"],
-                          "disp_m_right": j["disp_m_right"], "pass": j["pass"], "threads": a.threads}), flush=True)
+                          "disp_m_right": j["disp_m_right"], "pass": j["pass"], "active_set": j["active_set"],
+                          "threads": a.threads}), flush=True)
 
 
 if __name__ == "__main__":

@@ -188,17 +188,19 @@ std::uint32_t SolverProblem::numSphereContacts() const {
 }
 
 double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
-                          double friction_regularization, SolverBodies& s) {
+                          double friction_regularization, SolverBodies& s, const ActiveSweep* active,
+                          std::uint64_t* skipped) {
 #if BERM_SIM_HAVE_AVX2_KERNEL
   static const bool has_avx2 = sphereBatchKernelUsesAvx2();
-  if (has_avx2) return avx2::sweep(begin, end, body_lanes, friction_regularization, s);
+  if (has_avx2) return avx2::sweep(begin, end, body_lanes, friction_regularization, s, active, skipped);
 #endif
-  return baseline::sweep(begin, end, body_lanes, friction_regularization, s);
+  return baseline::sweep(begin, end, body_lanes, friction_regularization, s, active, skipped);
 }
 
 double sweepSphereBatchesBaseline(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
-                                  double friction_regularization, SolverBodies& s) {
-  return baseline::sweep(begin, end, body_lanes, friction_regularization, s);
+                                  double friction_regularization, SolverBodies& s, const ActiveSweep* active,
+                                  std::uint64_t* skipped) {
+  return baseline::sweep(begin, end, body_lanes, friction_regularization, s, active, skipped);
 }
 
 bool sphereBatchKernelUsesAvx2() {

@@ -127,7 +127,8 @@ BERM_SIM_LANES void scatter(SolverBodies& s, const std::uint32_t* e, const bool*
   }
 }
 
-BERM_SIM_LANES double batchKernel(SphereBatch& c, const SphereBodyLanes* body_lanes, vd reg, SolverBodies& s) {
+BERM_SIM_LANES double batchKernel(SphereBatch& c, const SphereBodyLanes* body_lanes, vd reg, SolverBodies& s,
+                                  const ActiveSweep* active) {
   V3 va, wa, vb, wb;
   vd ima, iia, imb = splat(0.0), iib = splat(0.0);
   gather(s, c.a, va, wa, ima, iia);
@@ -252,12 +253,33 @@ BERM_SIM_LANES double batchKernel(SphereBatch& c, const SphereBodyLanes* body_la
   }
   scatter(s, c.a, keep_a, va, wa, ima, iia);
   scatter(s, c.b, keep_b, vb, wb, imb, iib);
+  if (active && ch > active->threshold) {
+    // Only movable entities are marked: a colour's batches share none, so
+    // no two threads write one stamp.
+    for (int l = 0; l < W; ++l) {
+      if (!(change[l] > active->threshold)) continue;
+      if (keep_a[l]) active->mark(c.a[l]);
+      if (keep_b[l]) active->mark(c.b[l]);
+    }
+  }
   return ch;
 }
 
+/// True if a lane's particle had a contact change in the sweep before or
+/// earlier in this one (ActiveSweep::due); static entities are never marked.
+BERM_SIM_LANES bool batchDue(const SphereBatch& c, const ActiveSweep& active) {
+  for (int l = 0; l < c.lanes; ++l) {
+    if (active.due(c.a[l]) || (c.b_particle[l] && active.due(c.b[l]))) return true;
+  }
+  return false;
+}
+
 BERM_SIM_KERNEL_TARGET double sweep(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
-                                    double friction_regularization, SolverBodies& s) {
+                                    double friction_regularization, SolverBodies& s, const ActiveSweep* active,
+                                    std::uint64_t* skipped) {
   double change = 0.0;
+  std::uint64_t skips = 0;
+  const bool select_due = active && !active->all;
   const vd reg = splat(friction_regularization);
   // The entities of the batch kPrefetchAhead places on are prefetched: at
   // 100,000 particles their lines are mostly outside the caches, and the
@@ -271,8 +293,13 @@ BERM_SIM_KERNEL_TARGET double sweep(SphereBatch* begin, SphereBatch* end, const 
         __builtin_prefetch(&s.m[next.b[l]]);
       }
     }
-    change = std::max(change, batchKernel(*c, body_lanes, reg, s));
+    if (select_due && !batchDue(*c, *active)) {
+      ++skips;
+      continue;
+    }
+    change = std::max(change, batchKernel(*c, body_lanes, reg, s, active));
   }
+  if (skipped) *skipped += skips;
   return change;
 }
 

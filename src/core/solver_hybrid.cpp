@@ -94,9 +94,14 @@ SolverStats HybridSolver::solve(SolverProblem& p, const SolverSettings& set) {
       }
       st.wall_direct_s += since(t0);
     }
+    const ActiveSweep active = beginActiveSweep(p, set, it);
     for (std::size_t i = n; i < rows.size(); ++i) change = std::max(change, solveJointRow(rows[i], s));
-    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, s));
-    change = std::max(change, sweepSphereContacts(p, set.threads));
+    for (auto& c : bcs) {
+      const double ch = solveBodyContact(c, s);
+      change = std::max(change, ch);
+      markBodyContact(c, p, active, ch);
+    }
+    change = std::max(change, sweepSphereContacts(p, set, active, st));
     st.iterations = it + 1;
     st.residual = change;
     // A pure joint system is solved exactly by one sweep; the second one

@@ -232,43 +232,81 @@ double solveJointRow(JointRow& r, SolverBodies& s) {
   return std::abs(nl - old) / r.inv_d;
 }
 
-double sweepSphereContacts(SolverProblem& p, int threads) {
+ActiveSweep beginActiveSweep(SolverProblem& p, const SolverSettings& set, int iteration) {
+  ActiveSweep a;
+  if (!(set.active_threshold > 0.0) || !p.active_stamp) return a;
+  a.stamp = p.active_stamp->data();
+  a.sweep = ++p.active_sweep;  // from 1: the stamps start at 0
+  a.all = iteration == 0;
+  a.threshold = set.active_threshold;
+  return a;
+}
+
+void markBodyContact(const BodyContact& c, const SolverProblem& p, const ActiveSweep& a, double change) {
+  if (!a.stamp || !(change > a.threshold)) return;
+  const std::uint32_t np = p.bodies->num_particles;
+  if (c.a < np && c.inv_mass_a > 0.0) a.mark(c.a);
+  if (c.b < np && c.inv_mass_b > 0.0) a.mark(c.b);
+}
+
+double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, const ActiveSweep& a, SolverStats& st) {
   SolverBodies& s = *p.bodies;
+  const int threads = set.threads;
+  const ActiveSweep* const active = a.stamp ? &a : nullptr;
   double change = 0.0;
+  std::uint64_t skipped = 0, total = 0;
   const std::int64_t ncolors = p.numColors();
   if (p.sphere_batches && ncolors > 0) {
     SphereBatch* batches = p.sphere_batches->data();
     const SphereBodyLanes* body_lanes = p.sphere_body_lanes ? p.sphere_body_lanes->data() : nullptr;
     const std::int64_t nparallel = threads > 1 ? std::min<std::int64_t>(p.parallel_colors, ncolors) : 0;
+    total = p.batch_begin[ncolors];
     if (nparallel > 0) {
       // Contacts of one colour share no movable particle, so their updates
       // are independent: the result is the same for any thread count and any
       // split. One parallel region per sweep; the threads take chunks of
-      // batches in colour order (colour_queue.h).
+      // batches in colour order (colour_queue.h). An active sweep reads a
+      // stamp only where a colour before it (done, by the queue's
+      // acquire-release order) or the batch itself wrote it, so it skips the
+      // same batches on any thread count.
       // The calling thread's queue (~10 kB: not on the stack, not made per
       // sweep), shared with the region's threads through the pointer.
       static thread_local ColourQueue own_queue;
       ColourQueue* const queue = &own_queue;
       queue->reset(p.batch_begin.data(), static_cast<int>(nparallel), threads);
-#pragma omp parallel num_threads(threads) reduction(max : change)
+#pragma omp parallel num_threads(threads) reduction(max : change) reduction(+ : skipped)
       {
         ColourQueue::Cursor cursor;
         std::int64_t i0 = 0, i1 = 0;
         while (queue->take(cursor, i0, i1)) {
           change = std::max(change, sweepSphereBatches(batches + i0, batches + i1, body_lanes,
-                                                       p.sphere_friction_regularization, s));
+                                                       p.sphere_friction_regularization, s, active, &skipped));
           queue->finish(cursor);
         }
       }
     }
     // The small colours (and all of them on one thread), in order.
     change = std::max(change, sweepSphereBatches(batches + p.batch_begin[nparallel], batches + p.batch_begin[ncolors],
-                                                 body_lanes, p.sphere_friction_regularization, s));
+                                                 body_lanes, p.sphere_friction_regularization, s, active, &skipped));
   }
   if (p.sphere_contacts) {
-    for (auto& c : *p.sphere_contacts) change = std::max(change, sphereContactKernel(c, s));
+    // The serial contacts are always swept; they mark their particles.
+    for (auto& c : *p.sphere_contacts) {
+      const double ch = sphereContactKernel(c, s);
+      change = std::max(change, ch);
+      if (active && ch > a.threshold) {
+        if (s.m[c.a].inv_mass > 0.0 || s.m[c.a].inv_inertia > 0.0) a.mark(c.a);
+        if (c.b_particle && (s.m[c.b].inv_mass > 0.0 || s.m[c.b].inv_inertia > 0.0)) a.mark(c.b);
+      }
+    }
   }
+  st.batches_swept += total - skipped;
+  st.batches_skipped += skipped;
   return change;
+}
+
+double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, int iteration, SolverStats& st) {
+  return sweepSphereContacts(p, set, beginActiveSweep(p, set, iteration), st);
 }
 
 SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
@@ -282,9 +320,14 @@ SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
   st.serial_sphere_contacts = p.numSerialSphereContacts();
   for (int it = 0; it < set.max_iterations; ++it) {
     double change = 0.0;
+    const ActiveSweep active = beginActiveSweep(p, set, it);
     for (auto& r : rows) change = std::max(change, solveJointRow(r, *p.bodies));
-    for (auto& c : bcs) change = std::max(change, solveBodyContact(c, *p.bodies));
-    change = std::max(change, sweepSphereContacts(p, set.threads));
+    for (auto& c : bcs) {
+      const double ch = solveBodyContact(c, *p.bodies);
+      change = std::max(change, ch);
+      markBodyContact(c, p, active, ch);
+    }
+    change = std::max(change, sweepSphereContacts(p, set, active, st));
     st.iterations = it + 1;
     st.residual = change;
     if (change < set.tolerance) break;

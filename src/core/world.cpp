@@ -355,6 +355,15 @@ void World::solveMain() {
   s.max_iterations = settings_.iterations;
   s.tolerance = settings_.tolerance;
   s.threads = threads_;
+  s.active_threshold = settings_.active_threshold;
+  if (s.active_threshold > 0.0) {
+    // Stamps of earlier steps are older than this step's first sweep, which
+    // sweeps everything: resizing (new entities at 0) needs no reset.
+    active_stamp_.resize(sb_.m.size(), 0);
+    problem_.active_stamp = &active_stamp_;
+  } else {
+    problem_.active_stamp = nullptr;
+  }
   const auto t0 = Clock::now();
   stats_.solve = solver().solve(problem_, s);
   stats_.wall_iterate_s = seconds(t0, Clock::now());

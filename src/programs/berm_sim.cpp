@@ -103,6 +103,8 @@ const char* kUsage =
     "  --impact-joints J  back-analysis: free (default) leaves the compliant joints (tyre\n"
     "                 locks, struts) out of the impact stage, held keeps them at\n"
     "                 velocity level (docs/fidelity.md)\n"
+    "  --active-set V back-analysis: active-set sweeps, m/s (default 0.001; 0: every\n"
+    "                 contact every sweep; docs/physics.md)\n"
     "  --mu-s X       tilt-box: rock-rock surface friction (default 0.5)\n"
     "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"
     "  --tilt-rate D  tilt-box: tilt rate (default 2 deg/s)\n"
@@ -134,6 +136,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::string psd_file, materials_file, save_file, berm_file;
   bool impact_held = false;
+  double active_set = runDefault(RunParam::active_set);
   double psd_scale = 0.0;  // 0: the validation's default
   std::string geometry = "Tri";
   double height_m = 2.0, length_m = 30.0;
@@ -371,6 +374,7 @@ bool printBackAnalysis(const Options& o, Emitted& emit) {
   s.berm_file = o.berm_file;
   s.save_berm_file = o.save_file;
   s.impact_holds_compliant = o.impact_held;
+  s.active_threshold = o.active_set;
   s.max_time_s = 6.0;
   s.h = o.hOr(1e-3);
   if (o.iterations > 0) s.iterations = o.iterations;
@@ -417,8 +421,10 @@ bool printBackAnalysis(const Options& o, Emitted& emit) {
             {"h_s", sg(s.h)},
             {"iterations", s.iterations},
             {"impact_joints", s.impact_holds_compliant ? "held" : "free"},
+            {"active_set", sg(s.active_threshold)},
             {"seed", s.seed},
             {"mean_sweeps", fx(r.mean_sweeps, 2)},
+            {"active_batch_share", fx(r.active_batch_share, 3)},
             {"max_residual_during_impact", sg(r.max_residual_impact, 3)},
             {"stop_time_s", fx(r.stop_time_s, 3)},
             {"pass_band", Json{{"climb_m", Json::array({kClimbM.lo, kClimbM.hi})},
@@ -611,6 +617,9 @@ void setValidateOption(Options& o, const std::string& name, const std::string& v
   } else if (n == "impact-joints") {
     if (v != "free" && v != "held") usageError("--impact-joints must be free or held, got '" + v + "'");
     o.impact_held = v == "held";
+  } else if (n == "active-set") {
+    o.active_set = number();
+    if (!(o.active_set >= 0 && o.active_set <= 1)) usageError("--active-set must be in [0, 1] m/s");
   } else if (n == "mu-s") {
     o.mu_s = number();
     if (!(o.mu_s >= 0 && o.mu_s <= 2)) usageError("--mu-s must be in [0, 2]");

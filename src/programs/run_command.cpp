@@ -88,6 +88,7 @@ struct RunOptions {
   double clearance = runDefault(RunParam::clearance), max_time = runDefault(RunParam::max_time);
   double sleep_speed = runDefault(RunParam::sleep_speed), wake_margin = runDefault(RunParam::wake_margin);
   double h = runDefault(RunParam::h), iterations = runDefault(RunParam::iterations);
+  double active_set = runDefault(RunParam::active_set);
   std::string berm_file, save_berm, out, truck_config, impact_joints = runDefaultText(RunParam::impact_joints);
   std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
   double threads = runDefault(RunParam::threads);
@@ -109,6 +110,7 @@ double* numberField(RunOptions& o, RunParam p) {
     case RunParam::wake_margin: return &o.wake_margin;
     case RunParam::h: return &o.h;
     case RunParam::iterations: return &o.iterations;
+    case RunParam::active_set: return &o.active_set;
     case RunParam::threads: return &o.threads;
     default: return nullptr;
   }
@@ -259,6 +261,7 @@ int runCommand(int argc, char** argv) {
   s.wake_margin_m = o.wake_margin;
   s.h = o.h;
   s.iterations = static_cast<int>(o.iterations);
+  s.active_threshold = o.active_set;
   s.seed = o.seed;
   s.threads = static_cast<int>(o.threads);
   s.adaptive_threads = !o.fixed_threads;

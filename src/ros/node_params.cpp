@@ -65,6 +65,7 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
   pnh.param("max_particles", p.max_particles, p.max_particles);
   pnh.param("h", p.h, p.h);
   pnh.param("iterations", p.iterations, p.iterations);
+  pnh.param("active_set", p.active_set, p.active_set);
   pnh.param("threads", p.threads, p.threads);
   int seed = static_cast<int>(p.seed);
   pnh.param("seed", seed, seed);
@@ -107,6 +108,7 @@ void checkRunParameters(const NodeParams& p) {
   checkRunParam(RunParam::max_time, p.max_time, n);
   checkRunParam(RunParam::h, p.h, n);
   checkRunParam(RunParam::iterations, p.iterations, n);
+  checkRunParam(RunParam::active_set, p.active_set, n);
   checkRunParam(RunParam::threads, p.threads, n);
   checkRunParam(RunParam::seed, static_cast<double>(p.seed), n);
   if (!p.berm_file.empty()) checkInputFile(RunParam::berm_file, p.berm_file, n);
@@ -186,6 +188,7 @@ ScenarioSpec specFromParams(const NodeParams& p) {
   s.max_time_s = p.max_time;
   s.h = p.h;
   s.iterations = p.iterations;
+  s.active_threshold = p.active_set;
   s.threads = p.threads;
   s.seed = p.seed;
   s.berm_file = p.berm_file;

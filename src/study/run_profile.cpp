@@ -37,6 +37,11 @@ std::string profileTable(const ScenarioResult& r) {
   o << line;
   std::snprintf(line, sizeof line, "| setup (truck presettle, berm) | %.2f | | |\n", r.wall_setup_s);
   o << line;
+  if (r.active_batch_share < 1.0) {
+    std::snprintf(line, sizeof line, "(active-set sweeps: %.1f %% of the batch updates made)\n",
+                  100.0 * r.active_batch_share);
+    o << line;
+  }
   return o.str();
 }
 
@@ -54,6 +59,7 @@ Json profileJson(const ScenarioResult& r) {
   j["max_threads"] = r.max_threads;
   j["mean_threads"] = jsonSig(r.mean_threads, 4);
   j["omp_wait_policy"] = ompWaitPolicy();
+  j["active_batch_share"] = jsonSig(r.active_batch_share, 4);
   return j;
 }
 

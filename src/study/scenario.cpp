@@ -268,6 +268,7 @@ struct ScenarioRun::Impl {
   double t0 = 0.0, next_out = 0.0, slow_since = -1.0, clear_x = 0.0;
   double sweeps_sum = 0.0;
   double threads_sum = 0.0;
+  double batches_swept = 0.0, batches_skipped = 0.0;  // main stage, summed
   BermEndLimits end_limits;  // beyond them the run ends as "berm_end"
   bool ended = false;
   /// Records an output sample when one is due.
@@ -303,6 +304,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   res.resolution = spec.resolution;
   res.h_s = spec.h;
   res.iterations = spec.iterations;
+  res.active_threshold = spec.active_threshold;
   res.impact_joints = spec.impact_holds_compliant ? "held" : "free";
   res.psd_scale = spec.psd_scale;
 
@@ -328,6 +330,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   ws.adaptive_threads = spec.adaptive_threads;
   ws.solver = "hybrid";
   ws.sleep_speed = spec.sleep_speed;
+  ws.active_threshold = spec.active_threshold;
   ws.impact_holds_compliant = spec.impact_holds_compliant;
   ws.sleep_steps = std::max(1, static_cast<int>(std::lround(0.05 / spec.h)));  // 50 ms still
   I.world = std::make_unique<World>(ws);
@@ -482,6 +485,8 @@ bool ScenarioRun::step() {
   res.stages += ss.stages;
   I.sweeps_sum += ss.solve.iterations;
   I.threads_sum += ss.threads;
+  I.batches_swept += double(ss.solve.batches_swept);
+  I.batches_skipped += double(ss.solve.batches_skipped);
   const std::uint32_t np = static_cast<std::uint32_t>(world.particles().size());
   std::fill(I.touching.begin(), I.touching.end(), false);
   for (const BodyContact& bc : world.bodyContacts()) {
@@ -552,6 +557,8 @@ ScenarioResult ScenarioRun::finish() {
   ScenarioResult res = I.res;
   if (res.steps > 0) res.mean_sweeps = I.sweeps_sum / static_cast<double>(res.steps);
   if (res.steps > 0) res.mean_threads = I.threads_sum / static_cast<double>(res.steps);
+  if (I.batches_swept + I.batches_skipped > 0.0)
+    res.active_batch_share = I.batches_swept / (I.batches_swept + I.batches_skipped);
   const World& world = *I.world;
   res.max_threads = std::max(1, world.settings().threads);
   // Last sample at the end.
@@ -617,6 +624,7 @@ std::string scenarioJson(const ScenarioResult& r) {
   j["psd_scale"] = sig(r.psd_scale);
   j["h_s"] = sig(r.h_s);
   j["iterations"] = r.iterations;
+  j["active_set"] = sig(r.active_threshold);
   j["impact_joints"] = r.impact_joints;
   j["particles"] = r.particles;
   j["stopped"] = r.stopped;

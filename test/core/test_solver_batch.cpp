@@ -90,7 +90,8 @@ BatchScene randomBatchScene(std::uint32_t n, std::mt19937_64& g) {
   return sc;
 }
 
-using SweepFn = double (*)(SphereBatch*, SphereBatch*, const SphereBodyLanes*, double, SolverBodies&);
+using SweepFn = double (*)(SphereBatch*, SphereBatch*, const SphereBodyLanes*, double, SolverBodies&,
+                           const ActiveSweep*, std::uint64_t*);
 
 /// Sweeps 203 random contacts three times with the scalar kernel and with
 /// `sweep_fn`, and expects the same bits everywhere.
@@ -113,7 +114,8 @@ void expectBatchedMatchesScalar(SweepFn sweep_fn) {
   for (int sweep = 0; sweep < 3; ++sweep) {
     change_scalar = 0.0;
     for (auto& c : ref) change_scalar = std::max(change_scalar, solveSphereContact(c, scalar));
-    change_batched = sweep_fn(batches.data(), batches.data() + batches.size(), body_lanes.data(), kRegularization, batched);
+    change_batched =
+        sweep_fn(batches.data(), batches.data() + batches.size(), body_lanes.data(), kRegularization, batched, nullptr, nullptr);
   }
   EXPECT_TRUE(sameBits(change_scalar, change_batched)) << change_scalar << " vs " << change_batched;
   EXPECT_GT(change_scalar, 0.0);
@@ -225,7 +227,7 @@ TEST(SolverBatch, PaddingLanesWriteNothing) {
     b.set(0, c, body_lanes);
     b.pad();
     EXPECT_EQ(b.lanes, 1);
-    const double change = sweep_fn(&b, &b + 1, body_lanes.data(), kRegularization, batched);
+    const double change = sweep_fn(&b, &b + 1, body_lanes.data(), kRegularization, batched, nullptr, nullptr);
     EXPECT_TRUE(sameBits(change, solveSphereContact(ref, scalar)));
     EXPECT_GT(change, 0.0);
     EXPECT_NE(batched.m[1].v, before.m[1].v);

@@ -76,7 +76,7 @@ TEST(RunParameters, EveryNumberAcceptsItsRangeAndRefusesBeyond) {
       EXPECT_EQ(refusal(r.id, nodeDefault(r.id)), "") << r.name;
     }
   }
-  EXPECT_EQ(rows, 15);
+  EXPECT_EQ(rows, 16);
 }
 
 TEST(RunParameters, MessagesNameTheParameterAsTheCallerSpellsIt) {

@@ -245,6 +245,13 @@ struct SolverProblem {
   /// The other sphere contacts, solved serially in index order after the
   /// batches of every sweep.
   std::vector<SphereContact>* sphere_contacts = nullptr;
+  /// Active-set sweeps (SolverSettings::active_threshold > 0): one number per
+  /// entity (particles, then bodies), the sweep in which a contact on it last
+  /// changed by more than the threshold; sweeps are numbered on across steps
+  /// from active_sweep, which the solver advances. Sized by the caller to
+  /// the entities; may be null (every contact swept every sweep).
+  std::vector<std::uint32_t>* active_stamp = nullptr;
+  std::uint32_t active_sweep = 0;
 
   std::uint32_t numColors() const { return batch_begin.empty() ? 0 : std::uint32_t(batch_begin.size() - 1); }
   std::uint32_t numSphereContacts() const;
@@ -260,6 +267,28 @@ struct SolverSettings {
   /// this [m/s] (a max-norm, so the test is independent of thread count).
   double tolerance = 1e-5;
   int threads = 1;
+  /// Active-set sweeps [m/s], 0: off. After the first sweep of a step, a
+  /// batch of sphere contacts is swept only if a contact on one of its
+  /// particles changed by more than this in the sweep before or earlier in
+  /// this sweep (its particles' velocities moved); the others have nothing
+  /// new to react to. The joints and the body contacts (tyres, truck) are
+  /// swept every sweep. At a threshold no larger than the tolerance a sweep
+  /// in which every swept contact changes by less than the tolerance still
+  /// ends the solve, and no skipped contact would have changed by more than
+  /// the threshold: the sweeps go where the residual is (issue #10).
+  double active_threshold = 0.0;
+};
+
+/// What an active-set sweep needs (SolverProblem::active_stamp).
+struct ActiveSweep {
+  std::uint32_t* stamp = nullptr;  // per entity
+  std::uint32_t sweep = 0;         // this sweep's number
+  bool all = true;                 // the step's first sweep: every batch
+  double threshold = 0.0;          // [m/s]
+  /// True if entity e's contacts changed in the sweep before or in this one
+  /// (its contacts are due). Sweeps are numbered from 1; stamps start at 0.
+  bool due(std::uint32_t e) const { return stamp[e] + 1 >= sweep; }
+  void mark(std::uint32_t e) const { stamp[e] = sweep; }
 };
 
 /// Solver statistics of one solve (data, published and benchmarked).
@@ -272,6 +301,8 @@ struct SolverStats {
   std::uint32_t colors = 0;
   std::uint32_t serial_sphere_contacts = 0;  // beyond the colours: swept one by one
   double wall_direct_s = 0.0;     // hybrid: assembling, factorising and solving the joint block [s]
+  /// Active-set sweeps: batch updates made and skipped, summed over sweeps.
+  std::uint64_t batches_swept = 0, batches_skipped = 0;
 };
 
 class Solver {
@@ -318,18 +349,33 @@ void applySphereBatchImpulses(const SphereBatch* begin, const SphereBatch* end, 
 void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
 /// One sweep over the sphere contacts: the batches colour by colour (in
 /// parallel within a colour), then the serial ones; returns the max change.
-double sweepSphereContacts(SolverProblem& p, int threads);
+/// With active_threshold > 0 (and p.active_stamp), only the batches an
+/// ActiveSweep finds due after the first sweep (`iteration` 0) of a step.
+double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, int iteration, SolverStats& st);
+/// The ActiveSweep of iteration `iteration` of a solve (advances
+/// p.active_sweep); an inactive one (null stamp) if the set is off.
+ActiveSweep beginActiveSweep(SolverProblem& p, const SolverSettings& set, int iteration);
+/// The sweep with that ActiveSweep.
+double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, const ActiveSweep& a, SolverStats& st);
+/// Marks a body contact's movable particles if it changed by more than the
+/// threshold (the tyres' and truck's contacts with the rock).
+void markBodyContact(const BodyContact& c, const SolverProblem& p, const ActiveSweep& a, double change);
 /// The vector kernel over batches [begin, end) of one colour; returns the
 /// max change (solver_batch.cpp). body_lanes: the blocks the batches' body_lanes
 /// index (may be null if no batch has one); friction_regularization: as
 /// given to setSphereContactDiagonals for the batches' contacts.
+/// With `active`, only the batches with a due entity, counted in *skipped
+/// the others, and the entities of every lane that changed by more than the
+/// threshold are marked.
 double sweepSphereBatches(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
-                          double friction_regularization, SolverBodies& s);
+                          double friction_regularization, SolverBodies& s, const ActiveSweep* active = nullptr,
+                          std::uint64_t* skipped = nullptr);
 /// The same with the baseline (x86-64: SSE2) copy of the kernel, whatever the
 /// CPU; sweepSphereBatches uses it where the CPU lacks AVX2 (tests compare
 /// the two).
 double sweepSphereBatchesBaseline(SphereBatch* begin, SphereBatch* end, const SphereBodyLanes* body_lanes,
-                                  double friction_regularization, SolverBodies& s);
+                                  double friction_regularization, SolverBodies& s, const ActiveSweep* active = nullptr,
+                                  std::uint64_t* skipped = nullptr);
 /// True if sweepSphereBatches runs the AVX2 copy of the kernel on this CPU.
 bool sphereBatchKernelUsesAvx2();
 

@@ -150,6 +150,7 @@ class World {
   std::vector<JointRow> bounded_rows_;          // scratch of buildRows
   std::vector<JointRowSpec> row_specs_;         // scratch of buildRows
   SolverProblem problem_;
+  std::vector<std::uint32_t> active_stamp_;     // (entities) Settings::active_threshold
   // The stages, each owning its scratch.
   ContactGeneration contact_generation_;
   ImpactStage impact_stage_;

@@ -58,6 +58,11 @@ struct WorldSettings {
   /// must cover everything that moves. 0 (the default): never.
   double sleep_speed = 0.0;
   int sleep_steps = 50;
+  /// Active-set sweeps of the main stage [m/s] (SolverSettings::
+  /// active_threshold): after a step's first sweep, only the sphere contacts
+  /// on particles whose contacts changed by more than this in the sweep
+  /// before are swept again. 0 (off): every contact every sweep.
+  double active_threshold = 0.0;
 };
 
 }  // namespace berm_sim

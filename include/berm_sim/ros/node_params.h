@@ -34,6 +34,7 @@ struct NodeParams {
   double max_sim_time_s = 600.0;  // ~max_time and a request's max_time at most [s]
   int max_particles = 1000000;    // a berm file's count, or a generated berm's estimate, at most
   int iterations = static_cast<int>(nodeDefault(RunParam::iterations));
+  double active_set = nodeDefault(RunParam::active_set);
   int threads = static_cast<int>(nodeDefault(RunParam::threads));
   std::uint64_t seed = static_cast<std::uint64_t>(nodeDefault(RunParam::seed));
   double output_rate = 100.0;    // /tf, /joint_states, ~odom, ~wheel_states, ~solver_stats [Hz of sim time]

@@ -82,6 +82,8 @@ struct ScenarioSpec {
   double h = runDefault(RunParam::h);
   int iterations = static_cast<int>(runDefault(RunParam::iterations));
   double tolerance = 1e-4;
+  /// World::Settings::active_threshold [m/s] (0: every contact every sweep).
+  double active_threshold = runDefault(RunParam::active_set);
   std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
   int threads = static_cast<int>(runDefault(RunParam::threads));
   bool adaptive_threads = true;  // World::Settings::adaptive_threads
@@ -120,6 +122,7 @@ struct ScenarioResult {
   std::size_t particles = 0;
   double h_s = 0.0;               // time step [s]
   int iterations = 0;             // most PGS sweeps per step
+  double active_threshold = 0.0;  // ScenarioSpec::active_threshold [m/s]
   std::string impact_joints;      // "free" or "held" (ScenarioSpec::impact_holds_compliant)
   CriteriaLines lines;
   CriteriaResult criteria;
@@ -146,6 +149,9 @@ struct ScenarioResult {
   double mean_threads = 0.0;
   int max_threads = 1;
   double mean_sweeps = 0.0;       // PGS sweeps per step, mean over the run
+  /// Active-set sweeps (--active-set): the share of the batch updates of the
+  /// main stage's sweeps that were made (1: every batch every sweep).
+  double active_batch_share = 1.0;
   double max_residual_impact = 0.0;  // largest main-stage residual while a tyre touches the berm [m/s]
   std::vector<WheelTrack> wheels;
   std::vector<ChassisSample> chassis;

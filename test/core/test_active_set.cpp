@@ -1,0 +1,164 @@
+// Active-set sweeps (WorldSettings::active_threshold, solver.h ActiveSweep):
+// a settled pile keeps its static solution, the sweeps skip most of it, a
+// strike into it is answered as with full sweeps, and the skipped set is the
+// same for any thread count.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "berm_sim/core/pile_scene.h"
+
+namespace berm_sim {
+namespace {
+
+constexpr double kThreshold = 1e-3;  // the run default (run_parameters.h)
+
+PileSpec smallPile(std::uint32_t count = 800) {
+  PileSpec spec;
+  spec.count = count;
+  spec.d_min = 0.06;
+  spec.d_max = 0.7;
+  spec.exponent = 3.0;
+  spec.box_side = 3.0 * std::sqrt(spec.count / 3000.0);
+  spec.seed = 7;
+  return spec;
+}
+
+World::Settings settings(int threads) {
+  World::Settings s;
+  s.h = 1e-3;
+  s.iterations = 100;
+  s.tolerance = 1e-4;
+  s.threads = threads;
+  s.adaptive_threads = false;
+  return s;
+}
+
+double totalMass(const World& w) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < w.particles().size(); ++i) m += w.particles().mass(i);
+  return m;
+}
+
+/// Settled: kinetic energy below 1e-6 of M g x 1 m (test_pile.cpp's bound).
+double settledEnergy(const World& w) { return 1e-6 * totalMass(w) * 9.81; }
+
+/// A pile built and settled with full sweeps (deterministic: two calls give
+/// the same state).
+void settle(World& w) {
+  buildPile(w, smallPile());
+  for (int i = 0; i < 8000; ++i) {
+    w.step();
+    if (i > 500 && w.kineticEnergy() < settledEnergy(w)) break;
+  }
+  ASSERT_LT(w.kineticEnergy(), settledEnergy(w)) << "the pile did not settle";
+}
+
+/// The vertical impulse of one step that the box (floor and walls) gives
+/// the particles [N s].
+double boxImpulseZ(const World& w) {
+  double z = 0.0;
+  for (const SphereContact& c : w.sphereContacts()) {
+    if (c.b_particle) continue;
+    const Vec3 p = c.lambda[0] * c.n + c.lambda[1] * c.t1 + c.lambda[2] * c.t2;
+    z += p.z();
+  }
+  return z;
+}
+
+/// The share of the batch updates made in the sweeps after a step's first
+/// (which sweeps every batch).
+double sweptShareAfterFirst(const World& w) {
+  const SolverStats& s = w.stats().solve;
+  if (s.iterations < 2) return 0.0;
+  const double per_sweep = double(s.batches_swept + s.batches_skipped) / s.iterations;
+  return (double(s.batches_swept) - per_sweep) / (per_sweep * (s.iterations - 1));
+}
+
+}  // namespace
+
+TEST(ActiveSet, ASettledPileHoldsItsWeightAndIsMostlySkipped) {
+  World w(settings(1));
+  settle(w);
+  w.settings().active_threshold = kThreshold;
+  double share_sum = 0.0;
+  const int steps = 200;
+  for (int i = 0; i < steps; ++i) {
+    w.step();
+    share_sum += sweptShareAfterFirst(w);
+  }
+  // At rest the box carries the pile's weight: the vertical impulse of a
+  // step is M g h (momentum balance), to the residual creep (1 %).
+  const double weight_impulse = totalMass(w) * 9.81 * w.settings().h;
+  EXPECT_NEAR(boxImpulseZ(w), weight_impulse, 0.01 * weight_impulse);
+  // Still at rest.
+  EXPECT_LT(w.kineticEnergy(), settledEnergy(w));
+  EXPECT_LT(maxOverlap(w), 1e-3);
+  // The point of it: after a step's first sweep most batches are skipped.
+  const double share = share_sum / steps;
+  EXPECT_LT(share, 0.5) << "batch updates made at rest after the first sweep";
+  EXPECT_GT(w.stats().solve.batches_skipped, 0u);
+  std::printf("active set at rest: %.1f %% of the batch updates made, box impulse %.6g against M g h %.6g N s\n",
+              100.0 * share, boxImpulseZ(w), weight_impulse);
+}
+
+TEST(ActiveSet, AStrikeIntoThePileIsAnsweredAsWithFullSweeps) {
+  // The same settled pile twice; one particle on top is struck downwards at
+  // 3 m/s (a tyre's speed in the back analysis); 300 steps with full and
+  // with active-set sweeps. The struck region is swept as before, the rest
+  // stays at rest: the struck particle's velocity 10 ms after the strike
+  // agrees to 2 % (or 1 mm/s), and every particle ends within 1 mm of where
+  // full sweeps put it.
+  World full(settings(1)), active(settings(1));
+  settle(full);
+  settle(active);
+  ASSERT_EQ(full.stateHash(), active.stateHash());
+  active.settings().active_threshold = kThreshold;
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < full.particles().size(); ++i)
+    if (full.particles().x[i].z() > full.particles().x[top].z()) top = i;
+  for (World* w : {&full, &active}) w->particles().v[top] = Vec3(0.0, 0.0, -3.0);
+  double share_sum = 0.0;
+  double vf = 0.0, va = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    full.step();
+    active.step();
+    share_sum += sweptShareAfterFirst(active);
+    if (i == 9) {
+      vf = full.particles().v[top].norm();
+      va = (active.particles().v[top] - full.particles().v[top]).norm();
+    }
+  }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < full.particles().size(); ++i)
+    worst = std::max(worst, (full.particles().x[i] - active.particles().x[i]).norm());
+  EXPECT_LT(worst, 1e-3) << "largest position difference [m]";
+  EXPECT_GT(vf, 0.01) << "the struck particle still moves 10 ms after the strike";
+  EXPECT_LT(va, std::max(0.02 * vf, 1e-3)) << "velocity difference 10 ms after the strike [m/s]";
+  EXPECT_LT(share_sum / 300, 0.9) << "batch updates made after the first sweeps";
+  std::printf("strike: largest position difference %.3g m; after 10 ms the struck particle at %.4g m/s, "
+              "differing by %.3g m/s; %.1f %% of the updates after the first sweeps made\n",
+              worst, vf, va, 100.0 * share_sum / 300);
+}
+
+TEST(ActiveSet, TheSkippedSetIsTheSameForAnyThreadCount) {
+  auto run = [](int threads) {
+    World w(settings(threads));
+    w.settings().active_threshold = kThreshold;
+    buildPile(w, smallPile(1200));  // colours large enough to be swept in parallel
+    std::uint64_t skipped = 0;
+    for (int i = 0; i < 600; ++i) {
+      w.step();
+      skipped += w.stats().solve.batches_skipped;
+    }
+    return std::make_pair(w.stateHash(), skipped);
+  };
+  const auto one = run(1), two = run(2);
+  EXPECT_EQ(one.first, two.first) << "state hash, 1 vs 2 threads";
+  EXPECT_EQ(one.second, two.second) << "batches skipped, 1 vs 2 threads";
+  EXPECT_GT(one.second, 0u);
+}
+
+}  // namespace berm_sim
