@@ -305,10 +305,6 @@ double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, const Ac
   return change;
 }
 
-double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, int iteration, SolverStats& st) {
-  return sweepSphereContacts(p, set, beginActiveSweep(p, set, iteration), st);
-}
-
 SolverStats PgsSolver::solve(SolverProblem& p, const SolverSettings& set) {
   SolverStats st;
   auto& rows = *p.joint_rows;

@@ -359,7 +359,7 @@ void World::solveMain() {
   if (s.active_threshold > 0.0) {
     // Stamps of earlier steps are older than this step's first sweep, which
     // sweeps everything: resizing (new entities at 0) needs no reset.
-    active_stamp_.resize(sb_.m.size(), 0);
+    active_stamp_.resize(particles_.size(), 0);  // only particles are marked
     problem_.active_stamp = &active_stamp_;
   } else {
     problem_.active_stamp = nullptr;

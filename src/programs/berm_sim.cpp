@@ -619,7 +619,11 @@ void setValidateOption(Options& o, const std::string& name, const std::string& v
     o.impact_held = v == "held";
   } else if (n == "active-set") {
     o.active_set = number();
-    if (!(o.active_set >= 0 && o.active_set <= 1)) usageError("--active-set must be in [0, 1] m/s");
+    try {
+      checkRunParam(RunParam::active_set, o.active_set, Spelling::Cli);  // the run's row (run_parameters.h)
+    } catch (const std::invalid_argument& e) {
+      usageError(e.what());
+    }
   } else if (n == "mu-s") {
     o.mu_s = number();
     if (!(o.mu_s >= 0 && o.mu_s <= 2)) usageError("--mu-s must be in [0, 2]");

@@ -38,7 +38,7 @@ std::string profileTable(const ScenarioResult& r) {
   std::snprintf(line, sizeof line, "| setup (truck presettle, berm) | %.2f | | |\n", r.wall_setup_s);
   o << line;
   if (r.active_batch_share < 1.0) {
-    std::snprintf(line, sizeof line, "(active-set sweeps: %.1f %% of the batch updates made)\n",
+    std::snprintf(line, sizeof line, "\n(active-set sweeps: %.1f %% of the batch updates made)\n",
                   100.0 * r.active_batch_share);
     o << line;
   }

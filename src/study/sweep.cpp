@@ -109,7 +109,8 @@ std::string sweepJson(const SweepSpec& s) {
                {"seeds", s.seeds},
                {"unnamed_seed", s.unnamed_seed},
                {"max_time_s", jsonSig(s.max_time_s)},
-               {"length_m", jsonSig(std::max(0.0, s.length_m))}};
+               {"length_m", jsonSig(std::max(0.0, s.length_m))},
+               {"active_set", jsonSig(s.active_threshold)}};
   return jsonLine(j) + "\n";
 }
 
@@ -146,6 +147,8 @@ std::uint64_t claimFolder(const SweepSpec& s) {
   if (fmt(theirs.max_time_s) != fmt(s.max_time_s)) mismatch("max_time_s", fmt(theirs.max_time_s), fmt(s.max_time_s));
   if (fmt(theirs.length_m) != fmt(std::max(0.0, s.length_m)))
     mismatch("length_m", fmt(theirs.length_m), fmt(std::max(0.0, s.length_m)));
+  if (fmt(theirs.active_threshold) != fmt(s.active_threshold))
+    mismatch("active_set", fmt(theirs.active_threshold), fmt(s.active_threshold));
   // Other seeds extend the folder: each seed's berms and runs have their own
   // files, as other heights or speeds do.
   const std::vector<std::uint64_t> all = sortedUnion(theirs.seeds, s.seeds);
@@ -306,6 +309,7 @@ ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double sp
   s.angle_deg = c.angle_deg;
   s.seed = c.seed;
   s.max_time_s = spec.max_time_s;
+  s.active_threshold = spec.active_threshold;
   s.threads = spec.threads_per_run;
   s.berm_file = spec.out_dir + "/" + sweepBermFile(spec, c);
   if (spec.adjust) spec.adjust(s);
@@ -507,6 +511,8 @@ SweepSpec readSweepFolder(const std::string& out_dir) {
   }
   s.max_time_s = y.getDouble("max_time_s");
   s.length_m = y.getDouble("length_m");
+  // A folder made before the active-set sweeps ran every contact every sweep.
+  s.active_threshold = y.has("active_set") ? y.getDouble("active_set") : 0.0;
   return s;
 }
 

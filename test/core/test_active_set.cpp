@@ -68,14 +68,19 @@ double boxImpulseZ(const World& w) {
   return z;
 }
 
-/// The share of the batch updates made in the sweeps after a step's first
-/// (which sweeps every batch).
-double sweptShareAfterFirst(const World& w) {
-  const SolverStats& s = w.stats().solve;
-  if (s.iterations < 2) return 0.0;
-  const double per_sweep = double(s.batches_swept + s.batches_skipped) / s.iterations;
-  return (double(s.batches_swept) - per_sweep) / (per_sweep * (s.iterations - 1));
-}
+/// The batch updates made and possible in the sweeps after each step's
+/// first (which sweeps every batch), summed over the steps it is given.
+struct AfterFirst {
+  double made = 0.0, possible = 0.0;
+  void add(const World& w) {
+    const SolverStats& s = w.stats().solve;
+    if (s.iterations < 2) return;  // a one-sweep step has no sweep after the first
+    const double per_sweep = double(s.batches_swept + s.batches_skipped) / s.iterations;
+    made += double(s.batches_swept) - per_sweep;
+    possible += per_sweep * (s.iterations - 1);
+  }
+  double share() const { return possible > 0.0 ? made / possible : 0.0; }
+};
 
 }  // namespace
 
@@ -83,11 +88,11 @@ TEST(ActiveSet, ASettledPileHoldsItsWeightAndIsMostlySkipped) {
   World w(settings(1));
   settle(w);
   w.settings().active_threshold = kThreshold;
-  double share_sum = 0.0;
+  AfterFirst after;
   const int steps = 200;
   for (int i = 0; i < steps; ++i) {
     w.step();
-    share_sum += sweptShareAfterFirst(w);
+    after.add(w);
   }
   // At rest the box carries the pile's weight: the vertical impulse of a
   // step is M g h (momentum balance), to the residual creep (1 %).
@@ -97,7 +102,7 @@ TEST(ActiveSet, ASettledPileHoldsItsWeightAndIsMostlySkipped) {
   EXPECT_LT(w.kineticEnergy(), settledEnergy(w));
   EXPECT_LT(maxOverlap(w), 1e-3);
   // The point of it: after a step's first sweep most batches are skipped.
-  const double share = share_sum / steps;
+  const double share = after.share();
   EXPECT_LT(share, 0.5) << "batch updates made at rest after the first sweep";
   EXPECT_GT(w.stats().solve.batches_skipped, 0u);
   std::printf("active set at rest: %.1f %% of the batch updates made, box impulse %.6g against M g h %.6g N s\n",
@@ -120,12 +125,12 @@ TEST(ActiveSet, AStrikeIntoThePileIsAnsweredAsWithFullSweeps) {
   for (std::size_t i = 0; i < full.particles().size(); ++i)
     if (full.particles().x[i].z() > full.particles().x[top].z()) top = i;
   for (World* w : {&full, &active}) w->particles().v[top] = Vec3(0.0, 0.0, -3.0);
-  double share_sum = 0.0;
+  AfterFirst after;
   double vf = 0.0, va = 0.0;
   for (int i = 0; i < 300; ++i) {
     full.step();
     active.step();
-    share_sum += sweptShareAfterFirst(active);
+    after.add(active);
     if (i == 9) {
       vf = full.particles().v[top].norm();
       va = (active.particles().v[top] - full.particles().v[top]).norm();
@@ -137,10 +142,13 @@ TEST(ActiveSet, AStrikeIntoThePileIsAnsweredAsWithFullSweeps) {
   EXPECT_LT(worst, 1e-3) << "largest position difference [m]";
   EXPECT_GT(vf, 0.01) << "the struck particle still moves 10 ms after the strike";
   EXPECT_LT(va, std::max(0.02 * vf, 1e-3)) << "velocity difference 10 ms after the strike [m/s]";
-  EXPECT_LT(share_sum / 300, 0.9) << "batch updates made after the first sweeps";
+  // Some, not all, of the sweeps after the first are made (1 % measured):
+  // the struck region is swept, the rest skipped.
+  EXPECT_LT(after.share(), 0.9) << "batch updates made after the first sweeps";
+  EXPECT_GT(after.share(), 1e-3) << "batch updates made after the first sweeps";
   std::printf("strike: largest position difference %.3g m; after 10 ms the struck particle at %.4g m/s, "
               "differing by %.3g m/s; %.1f %% of the updates after the first sweeps made\n",
-              worst, vf, va, 100.0 * share_sum / 300);
+              worst, vf, va, 100.0 * after.share());
 }
 
 TEST(ActiveSet, TheSkippedSetIsTheSameForAnyThreadCount) {

@@ -240,3 +240,75 @@ TEST(SolverBatch, PaddingLanesWriteNothing) {
 
 }  // namespace
 }  // namespace berm_sim
+
+namespace berm_sim {
+
+TEST(SolverBatch, AnActiveSweepSweepsTheDueBatchesOnlyAndMarksWhatChanged) {
+  // The rule of ActiveSweep (solver.h), on both copies of the kernel: in a
+  // sweep that is not the step's first, a batch is swept only if one of its
+  // lanes' particles (a, or b where b is a particle) carries the number of
+  // the sweep before or of this one; a swept lane that changed by more than
+  // the threshold marks its movable particles with this sweep's number, the
+  // others keep their marks.
+  for (SweepFn sweep_fn : {&sweepSphereBatches, &sweepSphereBatchesBaseline}) {
+    std::mt19937_64 g(23);
+    constexpr std::uint32_t n = 4 * 12;
+    BatchScene sc = randomBatchScene(n, g);
+    const std::vector<SphereBatch> before = sc.batches;
+    std::vector<std::uint32_t> stamp(2 * n, 0);
+    ActiveSweep a;
+    a.stamp = stamp.data();
+    a.sweep = 7;
+    a.all = false;
+    a.threshold = 1e-3;
+    // Due: batch 1 by its a of lane 2 (the sweep before), batch 4 by its b
+    // of lane 1 (this sweep, a colour before), batch 6 by an a marked in
+    // the sweep before last only (not due), batch 9 by a b that is a body
+    // (not a particle: not due).
+    stamp[sc.batches[1].a[2]] = 6;
+    ASSERT_TRUE(sc.batches[4].b_particle[1]);
+    stamp[sc.batches[4].b[1]] = 7;
+    stamp[sc.batches[6].a[0]] = 5;
+    int body_lane = -1;
+    for (int l = 0; l < kSphereBatchLanes; ++l)
+      if (!sc.batches[9].b_particle[l]) body_lane = l;
+    ASSERT_GE(body_lane, 0);
+    stamp[sc.batches[9].b[body_lane]] = 7;  // an entity index the batch does not treat as a particle
+    const std::vector<std::uint32_t> marks_before = stamp;
+    std::uint64_t skipped = 0;
+    SolverBodies s = sc.bodies;
+    sweep_fn(sc.batches.data(), sc.batches.data() + sc.batches.size(), sc.body_lanes.data(), kRegularization, s, &a,
+             &skipped);
+    EXPECT_EQ(skipped, sc.batches.size() - 2);
+    for (std::size_t k = 0; k < sc.batches.size(); ++k) {
+      const bool due = k == 1 || k == 4;
+      bool changed = false;
+      for (int r = 0; r < kContactRows; ++r)
+        for (int l = 0; l < kSphereBatchLanes; ++l) changed |= !sameBits(sc.batches[k].lambda[r][l], before[k].lambda[r][l]);
+      EXPECT_EQ(changed, due) << "batch " << k;
+    }
+    // Marks: written only on the swept batches' movable particles (this
+    // sweep's number), every other entity keeps its mark.
+    int marked = 0;
+    for (std::uint32_t e = 0; e < 2 * n; ++e) {
+      if (stamp[e] == marks_before[e]) continue;
+      EXPECT_EQ(stamp[e], 7u) << "entity " << e;
+      bool in_swept = false;
+      for (std::size_t k : {std::size_t(1), std::size_t(4)})
+        for (int l = 0; l < sc.batches[k].lanes; ++l)
+          in_swept |= sc.batches[k].a[l] == e || (sc.batches[k].b_particle[l] && sc.batches[k].b[l] == e);
+      EXPECT_TRUE(in_swept) << "entity " << e << " marked outside the swept batches";
+      EXPECT_TRUE(sc.bodies.m[e].inv_mass > 0.0 || sc.bodies.m[e].inv_inertia > 0.0) << "a fixed particle marked";
+      ++marked;
+    }
+    EXPECT_GT(marked, 0);
+    // The step's first sweep (all) sweeps every batch.
+    a.all = true;
+    skipped = 0;
+    sweep_fn(sc.batches.data(), sc.batches.data() + sc.batches.size(), sc.body_lanes.data(), kRegularization, s, &a,
+             &skipped);
+    EXPECT_EQ(skipped, 0u);
+  }
+}
+
+}  // namespace berm_sim

@@ -424,7 +424,8 @@ TEST(SweepSeeds, EachSeedOnItsBermWithItsCriticalVelocityAndTheSpread) {
   EXPECT_EQ(o.critical[3].cv.lo_kmh, 20.0);
   EXPECT_EQ(o.critical[5].spread.above, 1u);
   EXPECT_EQ(readTextFile(out + "/sweep.json"),
-            "{\"resolution\": \"coarse\", \"seeds\": [1, 2, 3], \"unnamed_seed\": 1, \"max_time_s\": 20, \"length_m\": 0}");
+            "{\"resolution\": \"coarse\", \"seeds\": [1, 2, 3], \"unnamed_seed\": 1, \"max_time_s\": 20, \"length_m\": 0, "
+            "\"active_set\": 0.001}");
 
   // A seed given twice is refused.
   SweepSpec twice = seedSweep(out);
@@ -476,6 +477,7 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
   // berm and run files without the seed, sweep.json with "seed".
   SweepSpec s = seedSweep(out);
   s.seeds = {7};
+  s.active_threshold = 0.0;  // as every run then was: full sweeps (a sweep.json without "active_set")
   FakeBackend fake;
   runSweep(s, fake.backend());
   ASSERT_EQ(fake.runs.load(), 4);  // x = -2.3 + 0.2 v passes C2 at 25 km/h
@@ -486,6 +488,15 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
                       "{\"resolution\": \"coarse\", \"seed\": 7, \"max_time_s\": 20, \"length_m\": 0}\n");
   EXPECT_EQ(readSweepFolder(out).unnamed_seed, 7u);
   EXPECT_EQ(readSweepFolder(out).seeds, (std::vector<std::uint64_t>{7}));
+  EXPECT_EQ(readSweepFolder(out).active_threshold, 0.0);
+  {
+    // This build's default does not resume it: its runs had full sweeps.
+    SweepSpec now = s;
+    now.active_threshold = runDefault(RunParam::active_set);
+    FakeBackend refused;
+    EXPECT_THROW(runSweep(now, refused.backend()), AssetError);
+    EXPECT_EQ(refused.runs.load(), 0);
+  }
 
   // The old command resumes it: nothing runs, the runs are seed 7's.
   FakeBackend resumed;
@@ -506,7 +517,8 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
   EXPECT_EQ(readTextFile(out + "/berms/tri_H2_L30_s1.berm"), "fake berm Tri");
   EXPECT_TRUE(fileExists(out + "/runs/S2_tri_H2_s1_30kmh/result.json"));
   EXPECT_EQ(readTextFile(out + "/sweep.json"),
-            "{\"resolution\": \"coarse\", \"seeds\": [1, 7], \"unnamed_seed\": 7, \"max_time_s\": 20, \"length_m\": 0}");
+            "{\"resolution\": \"coarse\", \"seeds\": [1, 7], \"unnamed_seed\": 7, \"max_time_s\": 20, \"length_m\": 0, "
+            "\"active_set\": 0}");
   ASSERT_EQ(o2.critical.size(), 4u);
   // C1 at x = 0: seed 1 at 15 km/h, seed 7 at (3 - 0.7) / 0.2 = 11.5 km/h.
   EXPECT_NEAR(o2.critical[0].cv.kmh, 15.0, 1e-4);

@@ -246,7 +246,7 @@ struct SolverProblem {
   /// batches of every sweep.
   std::vector<SphereContact>* sphere_contacts = nullptr;
   /// Active-set sweeps (SolverSettings::active_threshold > 0): one number per
-  /// entity (particles, then bodies), the sweep in which a contact on it last
+  /// particle (at least num_particles), the sweep in which a contact on it last
   /// changed by more than the threshold; sweeps are numbered on across steps
   /// from active_sweep, which the solver advances. Sized by the caller to
   /// the entities; may be null (every contact swept every sweep).
@@ -270,16 +270,20 @@ struct SolverSettings {
   /// Active-set sweeps [m/s], 0: off. After the first sweep of a step, a
   /// batch of sphere contacts is swept only if a contact on one of its
   /// particles changed by more than this in the sweep before or earlier in
-  /// this sweep (its particles' velocities moved); the others have nothing
-  /// new to react to. The joints and the body contacts (tyres, truck) are
-  /// swept every sweep. At a threshold no larger than the tolerance a sweep
-  /// in which every swept contact changes by less than the tolerance still
-  /// ends the solve, and no skipped contact would have changed by more than
-  /// the threshold: the sweeps go where the residual is (issue #10).
+  /// this sweep; the others are left as they are: the sweeps go where the
+  /// residual is (issue #10). A heuristic, not a bound: a particle whose
+  /// contacts each change by less than the threshold is not marked however
+  /// far its velocity drifts over several sweeps. The joints and the body
+  /// contacts (tyres, truck) are swept every sweep. The residual (and the
+  /// tolerance test that ends the solve) covers the swept contacts only, so
+  /// with a threshold above the tolerance the skipped rock is converged to
+  /// about the threshold.
   double active_threshold = 0.0;
 };
 
-/// What an active-set sweep needs (SolverProblem::active_stamp).
+/// What an active-set sweep needs (SolverProblem::active_stamp). Sweep
+/// numbers are 32-bit: after 2^32 sweeps (4e7 steps of 100) they wrap, and
+/// old stamps then only make batches due (more sweeping, never less).
 struct ActiveSweep {
   std::uint32_t* stamp = nullptr;  // per entity
   std::uint32_t sweep = 0;         // this sweep's number
@@ -349,13 +353,11 @@ void applySphereBatchImpulses(const SphereBatch* begin, const SphereBatch* end, 
 void applyBodyContactImpulse(const BodyContact& c, SolverBodies& s);
 /// One sweep over the sphere contacts: the batches colour by colour (in
 /// parallel within a colour), then the serial ones; returns the max change.
-/// With active_threshold > 0 (and p.active_stamp), only the batches an
-/// ActiveSweep finds due after the first sweep (`iteration` 0) of a step.
-double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, int iteration, SolverStats& st);
 /// The ActiveSweep of iteration `iteration` of a solve (advances
 /// p.active_sweep); an inactive one (null stamp) if the set is off.
 ActiveSweep beginActiveSweep(SolverProblem& p, const SolverSettings& set, int iteration);
-/// The sweep with that ActiveSweep.
+/// One sweep over the sphere contacts with that ActiveSweep (every batch if
+/// it is inactive or the step's first; else only the due ones).
 double sweepSphereContacts(SolverProblem& p, const SolverSettings& set, const ActiveSweep& a, SolverStats& st);
 /// Marks a body contact's movable particles if it changed by more than the
 /// threshold (the tyres' and truck's contacts with the rock).

@@ -114,6 +114,10 @@ struct SweepSpec {
   /// the folder; runSweep and submitSlurmSweep use the folder's.
   std::uint64_t unnamed_seed = 1;
   double max_time_s = runDefault(RunParam::max_time);
+  /// The runs' active-set sweeps (ScenarioSpec::active_threshold): the run
+  /// default; recorded in sweep.json, where a folder from before has none
+  /// (read as 0, full sweeps), so that a sweep does not mix the two.
+  double active_threshold = runDefault(RunParam::active_set);
   int jobs = 1;             // runs at once
   int threads_per_run = static_cast<int>(runDefault(RunParam::threads));  // solver threads of each run
   bool all_speeds = false;  // run the speeds above a configuration's passing speed too
@@ -216,7 +220,7 @@ SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, dou
 /// unnamed_seed.
 SweepSpec claimSweepFolder(const SweepSpec& spec);
 /// A spec with the shared settings of the sweep folder (its sweep.json):
-/// resolution, seeds swept so far, unnamed_seed, max_time_s, length_m;
+/// resolution, seeds swept so far, unnamed_seed, max_time_s, length_m, active_set;
 /// out_dir set. AssetError if out_dir is not a sweep folder.
 SweepSpec readSweepFolder(const std::string& out_dir);
 
