@@ -9,22 +9,14 @@
 #include <cstdio>
 
 #include "berm_sim/core/pile_scene.h"
+#include "pile_fixture.h"
 
 namespace berm_sim {
 namespace {
 
 constexpr double kThreshold = 1e-3;  // the run default (run_parameters.h)
 
-PileSpec smallPile(std::uint32_t count = 800) {
-  PileSpec spec;
-  spec.count = count;
-  spec.d_min = 0.06;
-  spec.d_max = 0.7;
-  spec.exponent = 3.0;
-  spec.box_side = 3.0 * std::sqrt(spec.count / 3000.0);
-  spec.seed = 7;
-  return spec;
-}
+PileSpec smallPile(std::uint32_t count = 800) { return verificationPile(count); }
 
 World::Settings settings(int threads) {
   World::Settings s;

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "berm_sim/core/pile_scene.h"
+#include "pile_fixture.h"
 
 namespace berm_sim {
 namespace {
@@ -15,15 +16,9 @@ namespace {
 /// of the verification list run with BERM_SIM_PILE_COUNT=10000 (the box
 /// grows with the count so the pile keeps its height).
 PileSpec pileSpec() {
-  PileSpec spec;
-  spec.count = 3000;
-  if (const char* n = std::getenv("BERM_SIM_PILE_COUNT")) spec.count = std::strtoul(n, nullptr, 10);
-  spec.d_min = 0.06;
-  spec.d_max = 0.7;
-  spec.exponent = 3.0;
-  spec.box_side = 3.0 * std::sqrt(spec.count / 3000.0);
-  spec.seed = 7;
-  return spec;
+  std::uint32_t count = 3000;
+  if (const char* n = std::getenv("BERM_SIM_PILE_COUNT")) count = std::strtoul(n, nullptr, 10);
+  return verificationPile(count);
 }
 
 World::Settings pileSettings(int threads) {
