@@ -4,7 +4,7 @@
 # both here and as a launch arg takes the launch arg's value.
 h: 0.001              # solver time step [s] (the coarse S2 default of berm_sim run)
 iterations: 100       # most PGS sweeps per step
-active_set: 0.001     # active-set sweeps [m/s] (0: every contact every sweep)
+active_set: 0.0001    # active-set sweeps [m/s] (0: every contact every sweep)
 seed: 1               # berm sampling seed
 render_width: 960     # rendered frame size [px] (render:=true)
 render_height: 540

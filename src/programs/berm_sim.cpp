@@ -103,7 +103,7 @@ const char* kUsage =
     "  --impact-joints J  back-analysis: free (default) leaves the compliant joints (tyre\n"
     "                 locks, struts) out of the impact stage, held keeps them at\n"
     "                 velocity level (docs/fidelity.md)\n"
-    "  --active-set V back-analysis: active-set sweeps, m/s (default 0.001; 0: every\n"
+    "  --active-set V back-analysis: active-set sweeps, m/s (default 0.0001; 0: every\n"
     "                 contact every sweep; docs/physics.md)\n"
     "  --mu-s X       tilt-box: rock-rock surface friction (default 0.5)\n"
     "  --mu-r X       tilt-box: rock-rock rolling resistance (default 0.2)\n"

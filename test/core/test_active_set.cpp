@@ -14,7 +14,7 @@
 namespace berm_sim {
 namespace {
 
-constexpr double kThreshold = 1e-3;  // the run default (run_parameters.h)
+constexpr double kThreshold = 1e-4;  // the run default (run_parameters.h), the tolerance here
 
 PileSpec smallPile(std::uint32_t count = 800) { return verificationPile(count); }
 

@@ -425,7 +425,7 @@ TEST(SweepSeeds, EachSeedOnItsBermWithItsCriticalVelocityAndTheSpread) {
   EXPECT_EQ(o.critical[5].spread.above, 1u);
   EXPECT_EQ(readTextFile(out + "/sweep.json"),
             "{\"resolution\": \"coarse\", \"seeds\": [1, 2, 3], \"unnamed_seed\": 1, \"max_time_s\": 20, \"length_m\": 0, "
-            "\"active_set\": 0.001}");
+            "\"active_set\": 1e-04}");
 
   // A seed given twice is refused.
   SweepSpec twice = seedSweep(out);
