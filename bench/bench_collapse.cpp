@@ -12,7 +12,7 @@
 // "At rest": checked every --check-every seconds of simulated time from
 // --min-time on, the translational kinetic energy per particle is below
 // --ke-per-particle [J]; --sim-time is the cap. Translational only, because
-// LIGGGHTS' CDT rolling friction does not resist spin about the contact
+// LIGGGHTS' rolling friction (EPSD2) does not resist spin about the contact
 // normal: there particles keep spinning in place (a constant rotational
 // energy) after the deposit has stopped. Floor and prism are
 // the pile bench's material (model.md Table 6: E 1e10 Pa, e 0.3, mu 0.5,
@@ -41,7 +41,11 @@ namespace {
                "usage: bench_collapse --input FILE --output FILE [--wall-radius R0 [--wall-sides N]]\n"
                "                      [--sim-time T] [--min-time T] [--check-every DT] [--ke-per-particle E]\n"
                "                      [--threads K] [--h H] [--iterations I] [--tolerance TOL]\n"
-               "                      [--density RHO] [--scene NAME]\n",
+               "                      [--density RHO] [--scene NAME]\n"
+               "  the contact model, for studies (defaults: World::Settings, model.md Table 6):\n"
+               "                      [--impact-velocity V] [--contact-damping-steps N] [--margin-per-radius F]\n"
+               "                      [--warm-start 0|1] [--active-set V] [--restitution E] [--friction MU]\n"
+               "                      [--rolling MU_R] [--impact-iterations N]\n",
                why);
   std::exit(2);
 }
@@ -64,6 +68,7 @@ int main(int argc, char** argv) {
   ws.iterations = 50;
   ws.tolerance = 1e-4;
   ws.threads = 2;
+  ContactMaterial mat = PileSpec::tableSixMaterial();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -91,6 +96,15 @@ int main(int argc, char** argv) {
     else if (a == "--tolerance") ws.tolerance = num();
     else if (a == "--density") density = num();
     else if (a == "--scene") scene = next();
+    else if (a == "--impact-velocity") ws.impact_velocity = num();
+    else if (a == "--impact-iterations") ws.impact_iterations = static_cast<int>(num());
+    else if (a == "--contact-damping-steps") ws.contact_damping_steps = static_cast<int>(num());
+    else if (a == "--margin-per-radius") ws.margin_per_radius = num();
+    else if (a == "--warm-start") ws.warm_start = num() != 0.0;
+    else if (a == "--active-set") ws.active_threshold = num();
+    else if (a == "--restitution") mat.restitution = num();
+    else if (a == "--friction") mat.friction = num();
+    else if (a == "--rolling") mat.rolling = num();
     else if (a == "--help" || a == "-h") usage("help");
     else usage(("unknown option " + a).c_str());
   }
@@ -112,8 +126,8 @@ int main(int argc, char** argv) {
   auto& mats = w.materials();
   const auto rock = mats.addMaterial("rock");
   const auto floor_mat = mats.addMaterial("collapse_floor");
-  mats.setPair(rock, rock, PileSpec::tableSixMaterial());
-  mats.setPair(rock, floor_mat, PileSpec::tableSixMaterial());
+  mats.setPair(rock, rock, mat);
+  mats.setPair(rock, floor_mat, mat);
   {
     Shape s;
     s.type = ShapeType::Plane;

@@ -3,7 +3,7 @@
 # `params` arg picks another file). The launch args set the rest; a key given
 # both here and as a launch arg takes the launch arg's value.
 h: 0.001              # solver time step [s] (the coarse S2 default of berm_sim run)
-iterations: 100       # most PGS sweeps per step
+iterations: 50        # most PGS sweeps per step
 active_set: 0.0001    # active-set sweeps [m/s] (0: every contact every sweep)
 seed: 1               # berm sampling seed
 render_width: 960     # rendered frame size [px] (render:=true)

@@ -20,8 +20,9 @@ LIGGGHTS"):
     same column; 1 and 2 MPI ranks, the faster kept). Both run until the
     kinetic energy per particle is below --ke-per-particle, checked every
     --check-every seconds of simulated time. Translational energy only:
-    LIGGGHTS' CDT rolling friction leaves spin about the contact normal
-    unresisted, and deposited particles keep spinning in place.
+    LIGGGHTS' rolling friction (EPSD2, the rolling law of berm_sim and
+    model.md) leaves spin about the contact normal unresisted, and
+    deposited particles keep spinning in place.
  4. the same post-processing for both final states:
       R_inf = the radius about the column axis containing 99 % of the
               particles: the 99th percentile (nearest rank) of

@@ -35,36 +35,48 @@ void ContactGeneration::run(const StepContext& ctx, std::vector<SphereContact>& 
 
 // ------------------------------------------------------- particle pairs ----
 
-bool ContactGeneration::pairListStale(const StepContext& ctx, double grid_margin) const {
+ContactGeneration::PairListNeed ContactGeneration::pairListNeed(const StepContext& ctx, double grid_margin) {
   const Particles& p = ctx.particles;
   const std::size_t np = p.size();
+  movers_.clear();
   if (pairs_x_.size() != np || grid_margin != pairs_margin_ || ctx.settings.pair_skin != pairs_setting_ ||
       ctx.settings.grid_cell != pairs_cell_)
-    return true;
+    return PairListNeed::kRebuild;
   const double limit2 = 0.25 * pairs_skin_ * pairs_skin_;
   for (std::size_t i = 0; i < np; ++i) {
-    if (p.radius[i] != pairs_r_[i]) return true;
-    if ((p.x[i] - pairs_x_[i]).squaredNorm() > limit2) return true;
+    if (p.radius[i] != pairs_r_[i]) return PairListNeed::kRebuild;
+    if ((p.x[i] - pairs_x_[i]).squaredNorm() > limit2) movers_.push_back(static_cast<std::uint32_t>(i));
   }
-  return false;
+  if (movers_.empty()) return PairListNeed::kNothing;
+  if (movers_.size() > np / 4) return PairListNeed::kRebuild;
+  if (ctx.settings.pair_skin < 0.0) {
+    // The automatic skin follows the fastest particle: a list kept through
+    // an impact with the skin of a berm at rest would re-list the ploughed
+    // rock every step, one kept after it would test far pairs every step.
+    const double want = automaticSkin(ctx);
+    if (want > 2.0 * pairs_skin_ || want < 0.25 * pairs_skin_) return PairListNeed::kRebuild;
+  }
+  return PairListNeed::kMovers;
+}
+
+double ContactGeneration::automaticSkin(const StepContext& ctx) const {
+  // A tenth of the mean radius, or what the fastest particle covers in 8
+  // steps (rock thrown off by the truck), at most the mean radius.
+  const Particles& p = ctx.particles;
+  const std::size_t np = p.size();
+  double rsum = 0.0, v2max = 0.0;
+  for (std::size_t i = 0; i < np; ++i) {
+    rsum += p.radius[i];
+    v2max = std::max(v2max, p.v[i].squaredNorm());
+  }
+  const double r_mean = rsum / np;
+  return std::min(r_mean, std::max(0.1 * r_mean, 8.0 * ctx.settings.h * std::sqrt(v2max)));
 }
 
 void ContactGeneration::rebuildPairList(const StepContext& ctx, double grid_margin) {
   const Particles& p = ctx.particles;
-  const std::size_t np = p.size();
   double skin = ctx.settings.pair_skin;
-  if (skin < 0.0) {
-    // Automatic: a tenth of the mean radius, or what the fastest particle
-    // covers in 8 steps (rock thrown off by the truck), at most the mean
-    // radius.
-    double rsum = 0.0, v2max = 0.0;
-    for (std::size_t i = 0; i < np; ++i) {
-      rsum += p.radius[i];
-      v2max = std::max(v2max, p.v[i].squaredNorm());
-    }
-    const double r_mean = rsum / np;
-    skin = std::min(r_mean, std::max(0.1 * r_mean, 8.0 * ctx.settings.h * std::sqrt(v2max)));
-  }
+  if (skin < 0.0) skin = automaticSkin(ctx);
   grid_.build(p.x, p.radius, grid_margin + skin, ctx.settings.grid_cell, ctx.threads);
   grid_.findPairs(p.x, p.radius, grid_margin + skin, pairs_, ctx.threads);
   pairs_x_ = p.x;
@@ -73,6 +85,55 @@ void ContactGeneration::rebuildPairList(const StepContext& ctx, double grid_marg
   pairs_skin_ = skin;
   pairs_setting_ = ctx.settings.pair_skin;
   pairs_cell_ = ctx.settings.grid_cell;
+}
+
+void ContactGeneration::updateMovers(const StepContext& ctx, double grid_margin) {
+  // Why this keeps every pair that can touch before its particles are listed
+  // again (the Verlet argument, per particle): each particle has its own
+  // reference position, and is a mover once it is more than s/2 (s the skin)
+  // from it. A pair of two particles that are not movers was listed, or
+  // rejected, when the later of the two got its reference: then within its
+  // reach + 1.5 s if that was an update, + s if a rebuild; since then the
+  // later one moved at most s/2 and the other at most s (s/2 from its own
+  // reference, which it may already have been off by s/2). So a pair that
+  // was not listed is still farther apart than its reach. The grid, built on
+  // the reference positions with boxes inflated by s/2, still covers every
+  // particle for the shape queries.
+  const Particles& p = ctx.particles;
+  const std::size_t np = p.size();
+  const double s = pairs_skin_, m = grid_margin;
+  for (const std::uint32_t i : movers_) pairs_x_[i] = p.x[i];
+  grid_.build(pairs_x_, p.radius, m + s, ctx.settings.grid_cell, ctx.threads);
+  mover_flag_.resize(np, 0);
+  for (const std::uint32_t i : movers_) mover_flag_[i] = 1;
+  pairs_.erase(std::remove_if(pairs_.begin(), pairs_.end(),
+                              [&](const std::pair<std::uint32_t, std::uint32_t>& pr) {
+                                return mover_flag_[pr.first] || mover_flag_[pr.second];
+                              }),
+               pairs_.end());
+  mover_pairs_.clear();
+  for (const std::uint32_t i : movers_) {
+    const double ri = p.radius[i];
+    // A partner j is within ri + rj + m + 1.5 s of x_i now, so its
+    // reference within ri + rj + m + 2 s, where its grid box (inflated by
+    // rj + (m + s) / 2) meets a box of half-width ri + m / 2 + 1.5 s.
+    const double e = ri + 0.5 * m + 1.5 * s;
+    Aabb box;
+    box.lo = p.x[i].array() - e;
+    box.hi = p.x[i].array() + e;
+    grid_.query(box, query_);
+    for (const std::uint32_t j : query_) {
+      if (j == i || (mover_flag_[j] && j < i)) continue;  // each mover pair once
+      const double reach = ri + p.radius[j] + m + 1.5 * s;
+      if ((p.x[i] - p.x[j]).squaredNorm() >= reach * reach) continue;
+      mover_pairs_.emplace_back(std::min(i, j), std::max(i, j));
+    }
+  }
+  for (const std::uint32_t i : movers_) mover_flag_[i] = 0;
+  std::sort(mover_pairs_.begin(), mover_pairs_.end());
+  merged_pairs_.resize(pairs_.size() + mover_pairs_.size());
+  std::merge(pairs_.begin(), pairs_.end(), mover_pairs_.begin(), mover_pairs_.end(), merged_pairs_.begin());
+  pairs_.swap(merged_pairs_);
 }
 
 void ContactGeneration::particlePairs(const StepContext& ctx, std::vector<SphereContact>& sphere,
@@ -94,9 +155,18 @@ void ContactGeneration::particlePairs(const StepContext& ctx, std::vector<Sphere
   // r_i + r_j + margin + skin when the list was built, as long as neither
   // particle moved more than skin / 2 since; the grid's boxes, inflated by
   // the same half skin, still cover every particle for the shape queries.
-  if (pairListStale(ctx, grid_margin)) {
-    rebuildPairList(ctx, grid_margin);
-    stats.pairs_rebuilt = true;
+  switch (pairListNeed(ctx, grid_margin)) {
+    case PairListNeed::kNothing:
+      break;
+    case PairListNeed::kMovers:
+      updateMovers(ctx, grid_margin);
+      stats.pairs_rebuilt = true;
+      stats.pairs_movers = static_cast<std::uint32_t>(movers_.size());
+      break;
+    case PairListNeed::kRebuild:
+      rebuildPairList(ctx, grid_margin);
+      stats.pairs_rebuilt = true;
+      break;
   }
   stats.candidate_pairs = static_cast<std::uint32_t>(pairs_.size());
   // Each candidate is tested in parallel, the hits are listed in pair order

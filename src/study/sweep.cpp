@@ -110,7 +110,8 @@ std::string sweepJson(const SweepSpec& s) {
                {"unnamed_seed", s.unnamed_seed},
                {"max_time_s", jsonSig(s.max_time_s)},
                {"length_m", jsonSig(std::max(0.0, s.length_m))},
-               {"active_set", jsonSig(s.active_threshold)}};
+               {"active_set", jsonSig(s.active_threshold)},
+               {"iterations", s.iterations}};
   return jsonLine(j) + "\n";
 }
 
@@ -149,6 +150,8 @@ std::uint64_t claimFolder(const SweepSpec& s) {
     mismatch("length_m", fmt(theirs.length_m), fmt(std::max(0.0, s.length_m)));
   if (fmt(theirs.active_threshold) != fmt(s.active_threshold))
     mismatch("active_set", fmt(theirs.active_threshold), fmt(s.active_threshold));
+  if (theirs.iterations != s.iterations)
+    mismatch("iterations", std::to_string(theirs.iterations), std::to_string(s.iterations));
   // Other seeds extend the folder: each seed's berms and runs have their own
   // files, as other heights or speeds do.
   const std::vector<std::uint64_t> all = sortedUnion(theirs.seeds, s.seeds);
@@ -310,6 +313,7 @@ ScenarioSpec sweepRunSpec(const SweepSpec& spec, const SweepConfig& c, double sp
   s.seed = c.seed;
   s.max_time_s = spec.max_time_s;
   s.active_threshold = spec.active_threshold;
+  s.iterations = spec.iterations;
   s.threads = spec.threads_per_run;
   s.berm_file = spec.out_dir + "/" + sweepBermFile(spec, c);
   if (spec.adjust) spec.adjust(s);
@@ -513,6 +517,8 @@ SweepSpec readSweepFolder(const std::string& out_dir) {
   s.length_m = y.getDouble("length_m");
   // A folder made before the active-set sweeps ran every contact every sweep.
   s.active_threshold = y.has("active_set") ? y.getDouble("active_set") : 0.0;
+  // A folder made before 2026-12-25 ran up to 100 sweeps a step.
+  s.iterations = y.has("iterations") ? static_cast<int>(y.getDouble("iterations")) : 100;
   return s;
 }
 

@@ -153,7 +153,8 @@ TEST(RunParameters, ScenarioSpecAndBermDefaultsAreTheTables) {
   EXPECT_EQ(runDefault(RunParam::speed_kmh), 20.0);
   EXPECT_EQ(nodeDefault(RunParam::speed_kmh), 30.0);
   EXPECT_EQ(runDefault(RunParam::h), 1e-3);
-  EXPECT_EQ(runDefault(RunParam::iterations), 100.0);
+  // 50 since 2026-12-25 (the calibrations' sweep cap; docs/fidelity.md "Solver parity").
+  EXPECT_EQ(runDefault(RunParam::iterations), 50.0);
 }
 
 TEST(RunParameters, SweepDefaultsAreTheTables) {

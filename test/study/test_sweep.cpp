@@ -425,7 +425,7 @@ TEST(SweepSeeds, EachSeedOnItsBermWithItsCriticalVelocityAndTheSpread) {
   EXPECT_EQ(o.critical[5].spread.above, 1u);
   EXPECT_EQ(readTextFile(out + "/sweep.json"),
             "{\"resolution\": \"coarse\", \"seeds\": [1, 2, 3], \"unnamed_seed\": 1, \"max_time_s\": 20, \"length_m\": 0, "
-            "\"active_set\": 1e-04}");
+            "\"active_set\": 1e-04, \"iterations\": 50}");
 
   // A seed given twice is refused.
   SweepSpec twice = seedSweep(out);
@@ -478,6 +478,7 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
   SweepSpec s = seedSweep(out);
   s.seeds = {7};
   s.active_threshold = 0.0;  // as every run then was: full sweeps (a sweep.json without "active_set")
+  s.iterations = 100;        // and up to 100 of them (without "iterations")
   FakeBackend fake;
   runSweep(s, fake.backend());
   ASSERT_EQ(fake.runs.load(), 4);  // x = -2.3 + 0.2 v passes C2 at 25 km/h
@@ -489,12 +490,21 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
   EXPECT_EQ(readSweepFolder(out).unnamed_seed, 7u);
   EXPECT_EQ(readSweepFolder(out).seeds, (std::vector<std::uint64_t>{7}));
   EXPECT_EQ(readSweepFolder(out).active_threshold, 0.0);
+  EXPECT_EQ(readSweepFolder(out).iterations, 100);
   {
     // This build's default does not resume it: its runs had full sweeps.
     SweepSpec now = s;
     now.active_threshold = runDefault(RunParam::active_set);
     FakeBackend refused;
     EXPECT_THROW(runSweep(now, refused.backend()), AssetError);
+    EXPECT_EQ(refused.runs.load(), 0);
+  }
+  {
+    // Nor with full sweeps but this build's sweep cap.
+    SweepSpec capped = s;
+    capped.iterations = static_cast<int>(runDefault(RunParam::iterations));
+    FakeBackend refused;
+    EXPECT_THROW(runSweep(capped, refused.backend()), AssetError);
     EXPECT_EQ(refused.runs.load(), 0);
   }
 
@@ -518,7 +528,7 @@ TEST(SweepSeeds, AFolderMadeBeforeSeedsKeepsItsNamesAndItsSeed) {
   EXPECT_TRUE(fileExists(out + "/runs/S2_tri_H2_s1_30kmh/result.json"));
   EXPECT_EQ(readTextFile(out + "/sweep.json"),
             "{\"resolution\": \"coarse\", \"seeds\": [1, 7], \"unnamed_seed\": 7, \"max_time_s\": 20, \"length_m\": 0, "
-            "\"active_set\": 0}");
+            "\"active_set\": 0, \"iterations\": 100}");
   ASSERT_EQ(o2.critical.size(), 4u);
   // C1 at x = 0: seed 1 at 15 km/h, seed 7 at (3 - 0.7) / 0.2 = 11.5 km/h.
   EXPECT_NEAR(o2.critical[0].cv.kmh, 15.0, 1e-4);

@@ -32,8 +32,20 @@ class ContactGeneration {
 
  private:
   void particlePairs(const StepContext& ctx, std::vector<SphereContact>& sphere, StepStats& stats);
-  bool pairListStale(const StepContext& ctx, double grid_margin) const;
+  /// What the Verlet list needs this step: nothing, new pairs for the
+  /// particles that moved more than half the skin (listed in movers_), or a
+  /// full rebuild (a setting, a radius or the count changed, more than a
+  /// quarter of the particles moved, or the automatic skin is off by 2-4x).
+  enum class PairListNeed { kNothing, kMovers, kRebuild };
+  PairListNeed pairListNeed(const StepContext& ctx, double grid_margin);
+  double automaticSkin(const StepContext& ctx) const;
   void rebuildPairList(const StepContext& ctx, double grid_margin);
+  /// The partial update: the movers' reference positions become their
+  /// current ones, the grid is rebuilt on the reference positions, the
+  /// movers' pairs are dropped and found again (pairs within their reach +
+  /// 1.5 skins, since a partner may already be half a skin off its own
+  /// reference), and the list stays sorted.
+  void updateMovers(const StepContext& ctx, double grid_margin);
   void particlesOnShapes(const StepContext& ctx, std::vector<SphereContact>& sphere, std::vector<BodyContact>& body);
   void particlesOnPlane(const StepContext& ctx, std::uint32_t s, const Pose& pose,
                         std::vector<SphereContact>& sphere, std::vector<BodyContact>& body);
@@ -52,6 +64,9 @@ class ContactGeneration {
   std::vector<Vec3> pairs_x_;    // (particles) centres when pairs_ and grid_ were built
   std::vector<double> pairs_r_;  // (particles) ... and radii
   double pairs_margin_ = -1.0, pairs_skin_ = -1.0, pairs_setting_ = -2.0, pairs_cell_ = -1.0;  // ... and settings
+  std::vector<std::uint32_t> movers_;       // updateMovers: particles beyond half the skin, ascending
+  std::vector<std::uint8_t> mover_flag_;    // (particles) ... flagged (all zero between steps)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> mover_pairs_, merged_pairs_;  // scratch
   std::vector<std::uint8_t> pair_valid_;  // (candidate pairs) the pair touches
   std::vector<ContactPoint> pair_cp_;     // (candidate pairs) ... there
   std::vector<std::uint32_t> pair_hits_;  // the touching candidates, in pair order

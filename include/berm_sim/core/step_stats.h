@@ -49,7 +49,10 @@ struct StepStats {
   std::uint32_t warm_started = 0;
   double max_penetration = 0.0;  // [m]
   std::uint32_t sleeping = 0;    // frozen particles (Settings::sleep_speed)
-  bool pairs_rebuilt = false;    // the particle grid and candidate pairs were rebuilt this step
+  bool pairs_rebuilt = false;    // the particle grid and candidate pairs were rebuilt (or updated) this step
+  /// The update was partial: the pairs of this many particles (those that
+  /// moved more than half the skin) were found again; 0: a full rebuild or none.
+  std::uint32_t pairs_movers = 0;
   std::uint32_t candidate_pairs = 0;  // particle pairs tested exactly this step
   double kinetic_energy = 0.0;   // [J]
   double wall_collide_s = 0.0;  // contact generation [s]

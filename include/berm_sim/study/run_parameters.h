@@ -269,7 +269,7 @@ inline constexpr RunParameter kRunParameters[] = {
     }(),
     run_param_rows::number(RunParam::h, "h", "--h", "S", run_param_rows::kRunNodeYaml, 1e-3,
                            run_param_rows::closed(1e-5, 1e-2), "s", "time step"),
-    run_param_rows::integer(RunParam::iterations, "iterations", "--iterations", "N", run_param_rows::kRunNodeYaml, 100.0,
+    run_param_rows::integer(RunParam::iterations, "iterations", "--iterations", "N", run_param_rows::kRunNodeYaml, 50.0,
                             run_param_rows::closed(1.0, 10000.0), "most PGS sweeps per step"),
     run_param_rows::number(RunParam::active_set, "active_set", "--active-set", "V", run_param_rows::kRunNodeYaml, 1e-4,
                            run_param_rows::closed(0.0, 1.0), "m/s",

@@ -118,6 +118,10 @@ struct SweepSpec {
   /// default; recorded in sweep.json, where a folder from before has none
   /// (read as 0, full sweeps), so that a sweep does not mix the two.
   double active_threshold = runDefault(RunParam::active_set);
+  /// The runs' most PGS sweeps per step (ScenarioSpec::iterations): the run
+  /// default; recorded in sweep.json, where a folder from before has none
+  /// (read as 100, the default then), so that a sweep does not mix the two.
+  int iterations = static_cast<int>(runDefault(RunParam::iterations));
   int jobs = 1;             // runs at once
   int threads_per_run = static_cast<int>(runDefault(RunParam::threads));  // solver threads of each run
   bool all_speeds = false;  // run the speeds above a configuration's passing speed too
@@ -220,7 +224,8 @@ SweepRunOutcome executeSweepRun(const SweepSpec& spec, const SweepConfig& c, dou
 /// unnamed_seed.
 SweepSpec claimSweepFolder(const SweepSpec& spec);
 /// A spec with the shared settings of the sweep folder (its sweep.json):
-/// resolution, seeds swept so far, unnamed_seed, max_time_s, length_m, active_set;
+/// resolution, seeds swept so far, unnamed_seed, max_time_s, length_m, active_set,
+/// iterations;
 /// out_dir set. AssetError if out_dir is not a sweep folder.
 SweepSpec readSweepFolder(const std::string& out_dir);
 
