@@ -47,6 +47,38 @@ TEST(PairList, KeptListGivesTheSameStateAsARebuildEveryStep) {
   EXPECT_EQ(kept, every);
 }
 
+// A settled pile struck by one fast particle: a few particles move (the
+// partial update, StepStats::pairs_movers) while the rest keep their pairs.
+std::uint64_t struckPileHash(double skin, int* partial_steps) {
+  World::Settings s;
+  s.pair_skin = skin;
+  s.iterations = 40;
+  World w(s);
+  PileSpec spec;
+  spec.count = 600;
+  spec.d_min = 0.06;
+  spec.d_max = 0.14;
+  spec.box_side = 0.6;
+  buildPile(w, spec);
+  for (int i = 0; i < 400; ++i) w.step();
+  w.particles().x[0] = Vec3(0.0, 0.0, 1.2);
+  w.particles().v[0] = Vec3(0.3, 0.2, -4.0);
+  *partial_steps = 0;
+  for (int i = 0; i < 150; ++i) {
+    w.step();
+    *partial_steps += w.stats().pairs_movers > 0 ? 1 : 0;
+  }
+  return w.stateHash();
+}
+
+TEST(PairList, APartialUpdateGivesTheSameStateAsARebuildEveryStep) {
+  int partial_every = 0, partial_kept = 0;
+  const std::uint64_t every = struckPileHash(0.0, &partial_every);
+  const std::uint64_t kept = struckPileHash(-1.0, &partial_kept);
+  EXPECT_GT(partial_kept, 5);  // the movers' pairs were found again, not the whole list
+  EXPECT_EQ(kept, every);
+}
+
 World twoSpheres(double skin) {
   World::Settings s;
   s.pair_skin = skin;
