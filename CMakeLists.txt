@@ -351,6 +351,7 @@ if(BERM_SIM_TESTING)
     # The command line refuses bad input with status 2 and writes nothing.
     add_test(NAME cli.run_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_errors.sh $<TARGET_FILE:berm_sim>)
     add_test(NAME cli.wait_policy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/wait_policy.sh $<TARGET_FILE:berm_sim>)
+    add_test(NAME cli.run_records COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/run_records.sh $<TARGET_FILE:berm_sim>)
     set_tests_properties(cli.run_errors PROPERTIES TIMEOUT 120)
     # The docs' tables of the run parameters and the launch defaults are their table's (issue #31).
     add_test(NAME docs.run_parameters

@@ -90,6 +90,7 @@ struct RunOptions {
   double h = runDefault(RunParam::h), iterations = runDefault(RunParam::iterations);
   double active_set = runDefault(RunParam::active_set);
   std::string berm_file, save_berm, out, truck_config, impact_joints = runDefaultText(RunParam::impact_joints);
+  std::string impacts = runDefaultText(RunParam::impacts);
   std::uint64_t seed = static_cast<std::uint64_t>(runDefault(RunParam::seed));
   double threads = runDefault(RunParam::threads);
   bool fixed_threads = false;
@@ -135,6 +136,7 @@ std::string* textField(RunOptions& o, RunParam p) {
     case RunParam::save_berm: return &o.save_berm;
     case RunParam::truck_config: return &o.truck_config;
     case RunParam::impact_joints: return &o.impact_joints;
+    case RunParam::impacts: return &o.impacts;
     default: return nullptr;
   }
 }
@@ -267,6 +269,7 @@ int runCommand(int argc, char** argv) {
   s.adaptive_threads = !o.fixed_threads;
   s.truck_config = o.truck_config;
   s.impact_holds_compliant = o.impact_joints == "held";
+  s.impact_onset_only = o.impacts == "onset";
   char name[160];
   std::snprintf(name, sizeof name, "runs/%s_%s_H%g_%gkmh%s_%s", o.scenario.c_str(), o.berm.c_str(), o.height, o.speed,
                 o.angle ? ("_b" + std::to_string(static_cast<int>(std::lround(*o.angle)))).c_str() : "",

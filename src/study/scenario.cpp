@@ -329,6 +329,7 @@ ScenarioRun::ScenarioRun(const ScenarioSpec& spec_in) : d_(std::make_unique<Impl
   res.iterations = spec.iterations;
   res.active_threshold = spec.active_threshold;
   res.impact_joints = spec.impact_holds_compliant ? "held" : "free";
+  res.impacts = spec.impact_onset_only ? "onset" : "all";
   res.psd_scale = spec.psd_scale;
 
   // --- 1. the truck settles alone ---
@@ -639,6 +640,7 @@ std::string scenarioJson(const ScenarioResult& r) {
   j["iterations"] = r.iterations;
   j["active_set"] = sig(r.active_threshold);
   j["impact_joints"] = r.impact_joints;
+  j["impacts"] = r.impacts;
   j["particles"] = r.particles;
   j["stopped"] = r.stopped;
   j["end_reason"] = r.end_reason;

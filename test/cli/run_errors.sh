@@ -131,6 +131,7 @@ expect_fast 2 "--out: inputs/afile/sub: 'inputs/afile' exists and is not a folde
 expect_fast 2 "--out: /proc/berm_sim_cli_test/sub: cannot write into the folder '/proc'" -- run --out /proc/berm_sim_cli_test/sub
 expect_fast 2 "--save-berm: inputs/afile/x.berm: 'inputs/afile' exists and is not a folder" -- run --save-berm inputs/afile/x.berm --out r
 expect_fast 2 "--save-berm: inputs: is a folder, not a file" -- run --save-berm inputs --out r
+expect_fast 2 "--impacts must be onset or all, got 'some'" -- run --impacts some --out r
 expect_fast 2 "--out: inputs/afile/s: 'inputs/afile' exists and is not a folder" -- sweep --scenarios S1 --heights 2 --speeds 5 --out inputs/afile/s
 expect_fast 2 "--save: inputs/afile/x.berm: 'inputs/afile' exists and is not a folder" -- validate berm-relax --length 3 --save inputs/afile/x.berm
 expect_fast 2 "--report: inputs/afile/rep: 'inputs/afile' exists and is not a folder" -- validate all --quick --report inputs/afile/rep

@@ -109,7 +109,7 @@ TEST(RunParameters, ChoicesAcceptTheirNamesOnly) {
     }
     EXPECT_EQ(choiceRefusal(r.id, r.text), "") << r.name << ": the default is a choice";
   }
-  EXPECT_EQ(rows, 5);
+  EXPECT_EQ(rows, 6);
   EXPECT_EQ(choiceRefusal(RunParam::berm, "tra3"), "--berm must be tri, tra1 or tra2, got 'tra3'");
   EXPECT_EQ(choiceRefusal(RunParam::scenario, "S7"), "--scenario must be S1, S2, S3, S4 or back-analysis, got 'S7'");
   // The node runs the study's scenarios only.
@@ -147,6 +147,8 @@ TEST(RunParameters, ScenarioSpecAndBermDefaultsAreTheTables) {
   EXPECT_EQ(s.threads, runDefault(RunParam::threads));
   EXPECT_FALSE(s.impact_holds_compliant);  // impact_joints "free"
   EXPECT_STREQ(runDefaultText(RunParam::impact_joints), "free");
+  EXPECT_TRUE(s.impact_onset_only);  // impacts "onset" (2026-12-25, docs/fidelity.md ablation g)
+  EXPECT_STREQ(runDefaultText(RunParam::impacts), "onset");
   EXPECT_EQ(BermGeometry().batter_deg, runDefault(RunParam::batter_deg));
   EXPECT_EQ(std::string(runDefaultText(RunParam::scenario)), scenarioName(s.scenario));
   // The values the table's old literals had (behaviour kept, issue #31).

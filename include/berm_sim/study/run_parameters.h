@@ -54,6 +54,7 @@ enum class RunParam {
   fixed_threads,
   truck_config,
   impact_joints,
+  impacts,
 };
 
 enum class ParamKind {
@@ -291,6 +292,11 @@ inline constexpr RunParameter kRunParameters[] = {
                            ChoiceSource::Literal, "free|held",
                            "free: the compliant joints (tyre locks, struts) take no impulse in the impact stage; "
                            "held: they are kept at velocity level there (docs/fidelity.md)"),
+    run_param_rows::choice(RunParam::impacts, "impacts", "--impacts", "W", kUseRun, "onset", ChoiceSource::Literal,
+                           "onset|all",
+                           "which approaching contacts with the truck can be impacts: onset, only those that were "
+                           "not pushing in the previous step; all, every approaching one (the rule before "
+                           "2026-12-25; docs/fidelity.md, ablation g)"),
 };
 
 constexpr std::size_t kRunParameterCount = sizeof(kRunParameters) / sizeof(kRunParameters[0]);

@@ -131,6 +131,7 @@ struct ScenarioResult {
   int iterations = 0;             // most PGS sweeps per step
   double active_threshold = 0.0;  // ScenarioSpec::active_threshold [m/s]
   std::string impact_joints;      // "free" or "held" (ScenarioSpec::impact_holds_compliant)
+  std::string impacts;            // "onset" or "all" (ScenarioSpec::impact_onset_only)
   CriteriaLines lines;
   CriteriaResult criteria;
   bool stopped = false;           // arrested: no longer approaching the berm
