@@ -25,7 +25,7 @@ bool reachesContact(double un, double depth, double upsilon, double h) {
 
 void ImpactStage::collectImpacts(const WorldSettings& settings, const SolverBodies& sb,
                                  const std::vector<SphereContact>& sphere, const std::vector<BodyContact>& body,
-                                 int threads) {
+                                 bool first, int threads) {
   const double vi = settings.impact_velocity;
   const double h = settings.h;
   // Contacts with a dynamic body (the tyres, the truck's body: Table 7's
@@ -41,6 +41,10 @@ void ImpactStage::collectImpacts(const WorldSettings& settings, const SolverBodi
 #pragma omp parallel for schedule(static) num_threads(threads) if (nc > kParallelMin)
   for (std::int64_t i = 0; i < nc; ++i) {
     const SphereContact& c = sphere[i];
+    if (!first && !moved_[c.a] && !(c.b_particle && moved_[c.b])) {
+      sphere_flag_[i] = 0;
+      continue;
+    }
     const double un = normalVelocity(c, sb);
     sphere_flag_[i] = un < -vi && reachesContact(un, c.depth, c.upsilon, h);
   }
@@ -70,6 +74,29 @@ void ImpactStage::collectImpacts(const WorldSettings& settings, const SolverBodi
       body_index_.push_back(i);
       body_.push_back(ic);
     }
+  }
+}
+
+void ImpactStage::markMoved(std::uint32_t num_particles) {
+  if (moved_.size() != num_particles) {
+    moved_.assign(num_particles, 0);
+  } else {
+    for (std::uint32_t e : moved_list_) moved_[e] = 0;
+  }
+  moved_list_.clear();
+  auto mark = [&](std::uint32_t e) {
+    if (e < num_particles && !moved_[e]) {
+      moved_[e] = 1;
+      moved_list_.push_back(e);
+    }
+  };
+  for (const SphereContact& c : sphere_) {
+    mark(c.a);
+    if (c.b_particle) mark(c.b);
+  }
+  for (const BodyContact& c : body_) {
+    mark(c.a);
+    mark(c.b);
   }
 }
 
@@ -107,7 +134,7 @@ void ImpactStage::run(const WorldSettings& settings, SolverBodies& sb, std::vect
   // chain within one step.
   int stage = 0;
   for (; stage < settings.impact_substages; ++stage) {
-    collectImpacts(settings, sb, sphere, body, threads);
+    collectImpacts(settings, sb, sphere, body, stage == 0, threads);
     if (sphere_.empty() && body_.empty()) break;
     // The joints take part only when a body is hit.
     rows_.clear();
@@ -144,13 +171,14 @@ void ImpactStage::run(const WorldSettings& settings, SolverBodies& sb, std::vect
     stats.impacts += static_cast<std::uint32_t>(sphere_.size() + body_.size());
     for (std::uint32_t k : sphere_index_) sphere[k].impacting = 1;
     for (std::uint32_t k : body_index_) body[k].impacting = 1;
+    markMoved(sb.num_particles);
   }
   stats.impact_substages = stage;
 }
 
 std::size_t ImpactStage::heapBytes() const {
   using berm_sim::heapBytes;
-  return heapBytes(sphere_flag_) + heapBytes(sphere_index_) + heapBytes(sphere_) + heapBytes(body_index_) +
+  return heapBytes(sphere_flag_) + heapBytes(moved_) + heapBytes(moved_list_) + heapBytes(sphere_index_) + heapBytes(sphere_) + heapBytes(body_index_) +
          heapBytes(body_) + heapBytes(rows_) + colouring_.heapBytes() + heapBytes(problem_.batch_begin);
 }
 

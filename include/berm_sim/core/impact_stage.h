@@ -28,15 +28,23 @@ class ImpactStage {
 
  private:
   /// The impacts of one sub-stage into sphere_/body_ (zero impulses, Newton's
-  /// right-hand side, no compliance on the normal row).
+  /// right-hand side, no compliance on the normal row). After the first
+  /// sub-stage (`first` false) only the sphere contacts on a particle that
+  /// the previous sub-stage moved are tested: any other one approaches as it
+  /// did when it was last tested, and was not an impact then.
   void collectImpacts(const WorldSettings& settings, const SolverBodies& sb, const std::vector<SphereContact>& sphere,
-                      const std::vector<BodyContact>& body, int threads);
+                      const std::vector<BodyContact>& body, bool first, int threads);
+  /// Marks the particles the sub-stage's impacts move (moved_), unmarking
+  /// the previous sub-stage's.
+  void markMoved(std::uint32_t num_particles);
   /// The equality joint rows held at velocity level (G v+ = 0) through the
   /// impact, into rows_.
   void holdJoints(const WorldSettings& settings, const std::vector<JointRow>& joint_rows,
                   std::uint32_t num_equality_rows);
 
   std::vector<std::uint8_t> sphere_flag_;    // (sphere contacts) an impact in this sub-stage
+  std::vector<std::uint8_t> moved_;          // (particles) moved by the last sub-stage's impacts
+  std::vector<std::uint32_t> moved_list_;    // ... the marked ones
   std::vector<std::uint32_t> sphere_index_;  // the impacting sphere contacts
   std::vector<SphereContact> sphere_;        // ... as impact rows
   std::vector<std::uint32_t> body_index_;    // the impacting body contacts
