@@ -23,3 +23,14 @@ for c in b:
 open("inputs/" + name, "wb").write(b + struct.pack("<Q", h))
 PY
 }
+
+# one_berm_workspace PREFIX: makes a temporary folder /tmp/PREFIX_XXXXXX
+# (removed when the test exits), enters it and writes inputs/one.berm, a
+# one-particle rock berm (format 2), for tests of short runs.
+one_berm_workspace() {
+  WORK=$(mktemp -d "/tmp/$1_XXXXXX")
+  trap 'rm -rf "$WORK"' EXIT
+  cd "$WORK" || exit 1
+  mkdir inputs
+  berm_file one.berm 1 "material.1=rock"
+}

@@ -6,12 +6,8 @@
 set -u
 BIN=$1
 HERE=$(cd "$(dirname "$0")" && pwd)
-WORK=$(mktemp -d /tmp/berm_sim_wait_XXXXXX)
-trap 'rm -rf "$WORK"' EXIT
-cd "$WORK" || exit 1
-mkdir inputs
 . "$HERE/berm_fixture.sh"
-berm_file one.berm 1 "material.1=rock"
+one_berm_workspace berm_sim_wait
 fail=0
 # check ENV_ASSIGNMENT EXPECTED: a run with that environment, its policy.
 check() {
