@@ -107,9 +107,10 @@ const char* kUsage =
     "  --impact-velocity V  back-analysis: incoming normal speed that makes a contact an\n"
     "                 impact, m/s (default 0.05; a large value turns the impact stage\n"
     "                 off; an ablation, docs/fidelity.md)\n"
-    "  --impacts W    back-analysis: which approaching contacts can be impacts: onset\n"
-    "                 (default: only those that were not pushing in the previous step) or\n"
-    "                 all (before 2026-12-25; an ablation, docs/fidelity.md)\n"
+    "  --impacts W    back-analysis, tilt-box: which approaching contacts with a dynamic\n"
+    "                 body (tyres, the upper frame) can be impacts: onset (default: only\n"
+    "                 those that were not pushing in the previous step) or all (before\n"
+    "                 2026-12-25; an ablation, docs/fidelity.md)\n"
     "  --impact-substages N  back-analysis: impact sub-stages per step, 1-64 (default 16;\n"
     "                 1: only the contacts approaching at the step's start; an ablation)\n"
     "  --active-set V back-analysis: active-set sweeps, m/s (default 0.0001; 0: every\n"
@@ -472,6 +473,7 @@ bool printTiltBox(const Options& o, Emitted& emit) {
   spec.inside = o.rig_inside;
   spec.compartment_height = o.rig_height;
   spec.threads = o.threads;
+  spec.impact_onset_only = o.impact_onset;
   spec.progress = [&spec](const char* phase, double angle, double slide, const StepStats& st) {
     const std::string p(phase);
     if (p == "tilt")
@@ -522,6 +524,7 @@ bool printTiltBox(const Options& o, Emitted& emit) {
          {"slide_threshold_m", sg(spec.slide_threshold_m)},
          {"iterations", spec.iterations},
          {"mean_iterations", fx(r.mean_iterations, 1)},
+         {"impacts", spec.impact_onset_only ? "onset" : "all"},
          {"steps", r.steps},
          {"h_s", sg(spec.h)},
          {"threads", o.threads},

@@ -94,6 +94,7 @@ World::Settings rigSettings(const TiltBoxSpec& spec) {
   settings.tolerance = spec.tolerance;
   settings.threads = spec.threads;
   settings.solver = "hybrid";
+  settings.impact_onset_only = spec.impact_onset_only;
   return settings;
 }
 

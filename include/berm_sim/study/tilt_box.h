@@ -86,6 +86,10 @@ struct TiltBoxSpec {
   double h = 2e-3;               // time step [s]
   int iterations = 50;           // PGS sweeps, at most (the cap is reached while tilting)
   double tolerance = 1e-4;       // PGS tolerance [m/s]
+  /// World::Settings::impact_onset_only: the rock's contacts with the upper
+  /// frame (a dynamic body) are impacts only at their onset (the default
+  /// since 2026-12-25); false: at any approach (the rule before).
+  bool impact_onset_only = true;
   double rest_min_s = 0.5, rest_max_s = 2.0;  // the rest: at least min, then until settled, at most max
   int threads = 1;
   /// Called once at the start of the fill and rest phases (slide_m 0), then
