@@ -58,7 +58,7 @@ const char* kRunUsageRest =
     "RESOLUTION: the presets against full (docs/fidelity.md, 2026-12-22 and -25).\n"
     "Back analysis (30 m, seed 1), wheel displacement past first contact:\n"
     "  full    1.24 / 1.25 m (left / right; the study's model: 1.6 m)\n"
-    "  medium  1.13 / 1.17 m on 2026-12-22 (-2.5 / -1.0 % of full then; not remeasured)\n"
+    "  medium  1.25 / 1.28 m (+0.5 / +2.6 %)\n"
     "  coarse  1.30 / 1.32 m (+4.3 / +5.9 %): within 10 %, so coarse is the default\n"
     "S1 Tri H 2 m, 14 m berm, 15 km/h, means of seeds 1-3:\n"
     "  full    stops 0.98 m short of the centreline, wheels 2.27 m past contact\n"
