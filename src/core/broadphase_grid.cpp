@@ -46,12 +46,21 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
     cellRange(lo_[i], hi_[i], c0, c1);
     total += (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
   }
+  // About one bucket per entry (at least as many): a full table of
+  // 4-byte offsets costs 4 bytes an entry, and the pair test's extra work
+  // from the colliding cells stays small (issue #10's memory: twice as many
+  // buckets, plus a copy of the offsets, took about 150 bytes a particle in
+  // a berm of 60-700 mm rock, with about 8 entries a particle). Which
+  // buckets collide changes no result: pairs are sorted, queries tested.
   std::uint32_t nb = 1024;
-  while (nb < 2 * total) nb <<= 1;
+  while (nb < total) nb <<= 1;
   mask_ = nb - 1;
 
   // Counting sort of (bucket, particle) entries; particles enter in index
-  // order, so each bucket lists its particles ascending.
+  // order, so each bucket lists its particles ascending. The offsets
+  // themselves serve as the fill cursors: bucket_begin_[b + 1] counts up
+  // from b's start to its end (= b + 1's start), then the table is shifted
+  // back by one.
   bucket_begin_.assign(nb + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::int64_t c0[3], c1[3];
@@ -62,15 +71,17 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
   }
   std::partial_sum(bucket_begin_.begin(), bucket_begin_.end(), bucket_begin_.begin());
   entry_particle_.resize(total);
-  scratch_count_.assign(bucket_begin_.begin(), bucket_begin_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
     std::int64_t c0[3], c1[3];
     cellRange(lo_[i], hi_[i], c0, c1);
     for (auto ix = c0[0]; ix <= c1[0]; ++ix)
       for (auto iy = c0[1]; iy <= c1[1]; ++iy)
         for (auto iz = c0[2]; iz <= c1[2]; ++iz)
-          entry_particle_[scratch_count_[bucketOf(ix, iy, iz)]++] = static_cast<std::uint32_t>(i);
+          entry_particle_[bucket_begin_[bucketOf(ix, iy, iz)]++] = static_cast<std::uint32_t>(i);
   }
+  // Now bucket_begin_[b] is b's end: shift the ends back into starts.
+  std::copy_backward(bucket_begin_.begin(), bucket_begin_.end() - 1, bucket_begin_.end());
+  bucket_begin_[0] = 0;
   (void)threads;
 }
 
@@ -113,18 +124,20 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
   std::size_t total = 0;
   for (auto& c : chunk_pairs_) total += c.size();
   const std::size_t n = x.size();
-  scratch_count_.assign(n + 1, 0);
+  std::vector<std::uint32_t>& start = pair_start_;
+  start.assign(n + 1, 0);
   for (auto& c : chunk_pairs_)
-    for (auto& pr : c) ++scratch_count_[pr.first + 1];
-  std::partial_sum(scratch_count_.begin(), scratch_count_.end(), scratch_count_.begin());
+    for (auto& pr : c) ++start[pr.first + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
   pairs.resize(total);
-  std::vector<std::uint32_t>& fill = scratch_count_;
-  fill_pos_.assign(fill.begin(), fill.end() - 1);
+  // start[i + 1] serves as i's fill cursor from i's start to its end, as in build().
   for (auto& c : chunk_pairs_)
-    for (auto& pr : c) pairs[fill_pos_[pr.first]++] = pr;
+    for (auto& pr : c) pairs[start[pr.first]++] = pr;
+  std::copy_backward(start.begin(), start.end() - 1, start.end());
+  start[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-    std::sort(pairs.begin() + fill[i], pairs.begin() + fill[i + 1]);
+    std::sort(pairs.begin() + start[i], pairs.begin() + start[i + 1]);
   }
 }
 
@@ -141,7 +154,7 @@ void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const
     // A box of many cells (a truck body over a small berm): testing every
     // particle's box is cheaper than walking the cells, and gives the index
     // order directly. (This also covers a box of more cells than the table
-    // has buckets: the table has at least twice as many buckets as entries.)
+    // has buckets: the table has at least as many buckets as entries.)
     for (std::uint32_t i = 0; i < n; ++i)
       if (overlaps(i)) out.push_back(i);
     return;
@@ -170,8 +183,7 @@ void ParticleGrid::query(const Aabb& box, std::vector<std::uint32_t>& out) const
 std::size_t ParticleGrid::heapBytes() const {
   std::size_t b = berm_sim::heapBytes(bucket_begin_) + berm_sim::heapBytes(entry_particle_) +
                   berm_sim::heapBytes(lo_) + berm_sim::heapBytes(hi_) + berm_sim::heapBytes(stamp_) +
-                  berm_sim::heapBytes(chunk_pairs_) + berm_sim::heapBytes(scratch_count_) +
-                  berm_sim::heapBytes(fill_pos_);
+                  berm_sim::heapBytes(chunk_pairs_) + berm_sim::heapBytes(pair_start_);
   for (const auto& c : chunk_pairs_) b += berm_sim::heapBytes(c);
   return b;
 }

@@ -235,17 +235,23 @@ void ContactGeneration::particlesOnPlane(const StepContext& ctx, std::uint32_t s
   const std::size_t np = p.size();
   const PlaneGeom plane = worldPlane(ctx.shapes[s], pose);
   const bool b_dynamic = ctx.bodies[ctx.shapes[s].body].dynamic();
+  // The hits' contact points are computed again where their contacts are
+  // made rather than kept for every particle (56 bytes a particle; issue
+  // #10's memory), as for the particle pairs.
   plane_hit_.resize(np);
-  plane_cp_.resize(np);
   const std::int64_t n_i = static_cast<std::int64_t>(np);
 #pragma omp parallel for schedule(static) num_threads(ctx.threads) if (n_i > kParallelMin)
   for (std::int64_t i = 0; i < n_i; ++i) {
     const double r = p.radius[i];
-    plane_hit_[i] = (ctx.sb.movable[i] || b_dynamic) &&
-                    collideSpherePlane(p.x[i], r, plane, ctx.margin(r), &plane_cp_[i]) > 0;
+    ContactPoint cp;
+    plane_hit_[i] = (ctx.sb.movable[i] || b_dynamic) && collideSpherePlane(p.x[i], r, plane, ctx.margin(r), &cp) > 0;
   }
   for (std::uint32_t i = 0; i < np; ++i) {
-    if (plane_hit_[i]) emitParticleShape(ctx, s, i, &plane_cp_[i], 1, 2.0 * p.radius[i], sphere, body);
+    if (!plane_hit_[i]) continue;
+    const double r = p.radius[i];
+    ContactPoint cp;
+    collideSpherePlane(p.x[i], r, plane, ctx.margin(r), &cp);
+    emitParticleShape(ctx, s, i, &cp, 1, 2.0 * r, sphere, body);
   }
 }
 
@@ -349,7 +355,7 @@ std::size_t ContactGeneration::pairListBytes() const {
 }
 
 std::size_t ContactGeneration::otherBytes() const {
-  return heapBytes(query_) + heapBytes(plane_hit_) + heapBytes(plane_cp_) + heapBytes(joined_) +
+  return heapBytes(query_) + heapBytes(plane_hit_) + heapBytes(joined_) +
          heapBytes(shape_poses_) + heapBytes(shape_bounds_) + heapBytes(shape_pairs_);
 }
 

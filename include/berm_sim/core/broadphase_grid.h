@@ -51,8 +51,7 @@ class ParticleGrid {
   mutable std::vector<std::uint32_t> stamp_;   // (n) query(): the last query that listed the particle
   mutable std::uint32_t stamp_id_ = 0;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> chunk_pairs_;
-  std::vector<std::uint32_t> scratch_count_;
-  std::vector<std::uint32_t> fill_pos_;  // scratch of findPairs: next slot of each particle's pairs
+  std::vector<std::uint32_t> pair_start_;  // (n + 1) scratch of findPairs: where each particle's pairs start
 };
 
 }  // namespace berm_sim

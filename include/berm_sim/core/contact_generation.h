@@ -75,7 +75,6 @@ class ContactGeneration {
   // Particles on shapes.
   std::vector<std::uint32_t> query_;     // particles near a shape
   std::vector<std::uint8_t> plane_hit_;  // (particles) touches the plane being tested
-  std::vector<ContactPoint> plane_cp_;   // (particles) ... there
   Shape particle_sphere_;                // a particle as a sphere shape, for the pair table
   // Shape pairs.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> joined_;  // bodies joined by a joint (a < b), sorted
