@@ -144,7 +144,9 @@ bool parseOptions(int argc, char** argv, const char* usage, std::initializer_lis
       set(name, "true");
       continue;
     }
-    if (i + 1 >= argc) usageError(a + " needs a value", usage);
+    // The last argument: a flag of another command (`validate --json`) or a
+    // misspelt one reads like an option without its value; say both.
+    if (i + 1 >= argc) usageError(a + " needs a value, or is not an option of this command (see --help)", usage);
     const std::string v = argv[++i];
     if (name != "file") set(name, v);
   }
