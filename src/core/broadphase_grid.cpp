@@ -58,9 +58,9 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
 
   // Counting sort of (bucket, particle) entries; particles enter in index
   // order, so each bucket lists its particles ascending. The offsets
-  // themselves serve as the fill cursors: bucket_begin_[b + 1] counts up
-  // from b's start to its end (= b + 1's start), then the table is shifted
-  // back by one.
+  // themselves serve as the fill cursors: bucket_begin_[b] counts up from
+  // b's start to its end (= b + 1's start), then the table is moved up by
+  // one slot and starts at 0 again.
   bucket_begin_.assign(nb + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::int64_t c0[3], c1[3];
@@ -79,7 +79,7 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
         for (auto iz = c0[2]; iz <= c1[2]; ++iz)
           entry_particle_[bucket_begin_[bucketOf(ix, iy, iz)]++] = static_cast<std::uint32_t>(i);
   }
-  // Now bucket_begin_[b] is b's end: shift the ends back into starts.
+  // Now bucket_begin_[b] is b's end, which is b + 1's start.
   std::copy_backward(bucket_begin_.begin(), bucket_begin_.end() - 1, bucket_begin_.end());
   bucket_begin_[0] = 0;
   (void)threads;
@@ -130,7 +130,7 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
     for (auto& pr : c) ++start[pr.first + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
   pairs.resize(total);
-  // start[i + 1] serves as i's fill cursor from i's start to its end, as in build().
+  // start[i] serves as i's fill cursor from i's start to its end, as in build().
   for (auto& c : chunk_pairs_)
     for (auto& pr : c) pairs[start[pr.first]++] = pr;
   std::copy_backward(start.begin(), start.end() - 1, start.end());
