@@ -8,6 +8,14 @@
 namespace berm_sim {
 namespace {
 constexpr int kChunks = 64;  // fixed work split: results independent of threads
+
+/// The counting sorts' offsets serve as their own fill cursors: offsets[k]
+/// starts at k's start and counts up to k's end, which is k + 1's start.
+/// After the fill this moves them up a slot, so offsets[k] is k's start again.
+void startsFromEnds(std::vector<std::uint32_t>& offsets) {
+  std::copy_backward(offsets.begin(), offsets.end() - 1, offsets.end());
+  offsets[0] = 0;
+}
 }
 
 std::uint32_t ParticleGrid::bucketOf(std::int64_t ix, std::int64_t iy, std::int64_t iz) const {
@@ -49,7 +57,7 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
   // About one bucket per entry (at least as many): a full table of
   // 4-byte offsets costs 4 bytes an entry, and the pair test's extra work
   // from the colliding cells stays small (issue #10's memory: twice as many
-  // buckets, plus a copy of the offsets, took about 150 bytes a particle in
+  // buckets, plus a copy of the offsets, took about 140 bytes a particle in
   // a berm of 60-700 mm rock, with about 8 entries a particle). Which
   // buckets collide changes no result: pairs are sorted, queries tested.
   std::uint32_t nb = 1024;
@@ -57,10 +65,8 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
   mask_ = nb - 1;
 
   // Counting sort of (bucket, particle) entries; particles enter in index
-  // order, so each bucket lists its particles ascending. The offsets
-  // themselves serve as the fill cursors: bucket_begin_[b] counts up from
-  // b's start to its end (= b + 1's start), then the table is moved up by
-  // one slot and starts at 0 again.
+  // order, so each bucket lists its particles ascending; the offsets are
+  // the fill cursors (startsFromEnds).
   bucket_begin_.assign(nb + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::int64_t c0[3], c1[3];
@@ -79,9 +85,7 @@ void ParticleGrid::build(const std::vector<Vec3>& x, const std::vector<double>& 
         for (auto iz = c0[2]; iz <= c1[2]; ++iz)
           entry_particle_[bucket_begin_[bucketOf(ix, iy, iz)]++] = static_cast<std::uint32_t>(i);
   }
-  // Now bucket_begin_[b] is b's end, which is b + 1's start.
-  std::copy_backward(bucket_begin_.begin(), bucket_begin_.end() - 1, bucket_begin_.end());
-  bucket_begin_[0] = 0;
+  startsFromEnds(bucket_begin_);
   (void)threads;
 }
 
@@ -124,20 +128,17 @@ void ParticleGrid::findPairs(const std::vector<Vec3>& x, const std::vector<doubl
   std::size_t total = 0;
   for (auto& c : chunk_pairs_) total += c.size();
   const std::size_t n = x.size();
-  std::vector<std::uint32_t>& start = pair_start_;
-  start.assign(n + 1, 0);
+  pair_start_.assign(n + 1, 0);
   for (auto& c : chunk_pairs_)
-    for (auto& pr : c) ++start[pr.first + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
+    for (auto& pr : c) ++pair_start_[pr.first + 1];
+  std::partial_sum(pair_start_.begin(), pair_start_.end(), pair_start_.begin());
   pairs.resize(total);
-  // start[i] serves as i's fill cursor from i's start to its end, as in build().
   for (auto& c : chunk_pairs_)
-    for (auto& pr : c) pairs[start[pr.first]++] = pr;
-  std::copy_backward(start.begin(), start.end() - 1, start.end());
-  start[0] = 0;
+    for (auto& pr : c) pairs[pair_start_[pr.first]++] = pr;
+  startsFromEnds(pair_start_);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-    std::sort(pairs.begin() + start[i], pairs.begin() + start[i + 1]);
+    std::sort(pairs.begin() + pair_start_[i], pairs.begin() + pair_start_[i + 1]);
   }
 }
 
